@@ -1,0 +1,125 @@
+"""HandContactModel: physical hand-robot contact and the force/torque measurement.
+
+Contact law. The hand (a body region of stiffness ``k``, paper eq. (7)) meets each
+robot link capsule through an explicit MuJoCo contact pair. MuJoCo's direct
+``solref = (-stiffness, -damping)`` form is *mass-normalised*: with impedance ``d``
+(``solimp``) a contact of constraint-space inverse inertia ``A`` produces the force
+``f = d k_mj r / A`` at penetration ``r``. So before every physics step the pair
+nearest to contact gets ``k_mj = k A / d`` with ``A = 1/m_h + 1/m_r``, where
+``m_r = (n^T J M^-1 J^T n)^-1`` is the robot's effective mass at the contact point
+along the normal (ISO/TS 15066 eq. A.4, from MuJoCo's own factorised ``M``). The
+pair then behaves as a physical spring of ``k`` N/m between two effective masses,
+so a free impact at speed ``v`` peaks at ``F = v sqrt(m_e k)`` (eq. 7; tested in
+``tests/envs/test_contact_model.py``). A damping ratio ``zeta`` (default 0: the
+ISO/TS 15066 model is elastic) can be added.
+
+Measurement. ``measure`` returns the normal contact force per capsule (N), the
+points and forces of the contacts, and the wrench the hand applies at the
+end-effector as the UR5e's flange force/torque sensor reports it: contacts on the
+gripper (beyond the flange) plus any wrench the hand applies while holding the EE,
+with the torque taken about the TCP.
+"""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from hrc_gym.envs.scene_index import SceneIndex
+
+NEAR_CONTACT = 0.05  # m: pairs closer than this get their solref refreshed every step
+
+
+class HandContactModel:
+    """Sets the hand-capsule pair parameters and measures contact forces.
+
+    Args:
+        model, data: the scene.
+        index: its :class:`SceneIndex`.
+        k: body-region stiffness (N/m).
+        zeta: contact damping ratio (dimensionless).
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, index: SceneIndex, k: float, zeta: float = 0.0):
+        if not (np.isfinite(k) and k > 0):
+            raise ValueError(f"contact stiffness k must be positive and finite, got {k}")
+        if not (np.isfinite(zeta) and zeta >= 0):
+            raise ValueError(f"contact damping ratio zeta must be >= 0, got {zeta}")
+        self.model, self.data, self.ix = model, data, index
+        self.k = float(k)
+        self.zeta = float(zeta)
+        self.m_h = float(model.body_subtreemass[index.hand_body])
+        self.r_h = float(model.geom_size[index.hand_geom, 0])
+        self.impedance = model.pair_solimp[index.capsule_pairs, 0].copy()
+        self._jacp = np.zeros((3, model.nv))
+        self._tmp = np.zeros(model.nv)
+        self._f6 = np.zeros(6)
+        self.m_r = np.full(len(index.capsule_geoms), np.inf)
+        for k_ in range(len(index.capsule_geoms)):
+            self._set_pair(k_, np.inf)
+
+    def _set_pair(self, k: int, m_r: float) -> None:
+        A = 1.0 / self.m_h + (0.0 if not np.isfinite(m_r) else 1.0 / m_r)
+        d = self.impedance[k]
+        k_mj = self.k * A / d
+        b_mj = 2.0 * self.zeta * np.sqrt(k_mj * d) / d
+        self.model.pair_solref[self.ix.capsule_pairs[k]] = (-k_mj, -b_mj)
+
+    def closest_points(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Surface distance ``d_i``, unit normal (hand -> link) and the capsule-surface
+        point nearest to the hand, for every capsule (current ``data``)."""
+        ix, data = self.ix, self.data
+        p = data.xpos[ix.hand_body]
+        a = data.site_xpos[ix.capsule_sites[:, 0]]
+        b = data.site_xpos[ix.capsule_sites[:, 1]]
+        e = b - a
+        t = np.clip(np.einsum("ij,ij->i", p - a, e) / np.einsum("ij,ij->i", e, e), 0.0, 1.0)
+        c = a + t[:, None] * e
+        r = c - p
+        rho = np.linalg.norm(r, axis=1)
+        n = r / np.maximum(rho, 1e-12)[:, None]
+        dist = rho - ix.capsule_radii - self.r_h
+        surface = c - ix.capsule_radii[:, None] * n
+        return dist, n, surface
+
+    def update(self) -> None:
+        """Refresh ``k_mj`` of the pairs near contact (call before ``mj_step``; needs
+        ``mj_forward`` or a previous ``mj_step`` for positions and the factorised ``M``)."""
+        model, data, ix = self.model, self.data, self.ix
+        dist, n, surface = self.closest_points()
+        for k in np.flatnonzero(dist < NEAR_CONTACT):
+            mujoco.mj_jac(model, data, self._jacp, None, surface[k], int(ix.capsule_bodies[k]))
+            Jn = n[k] @ self._jacp
+            mujoco.mj_solveM(model, data, self._tmp.reshape(1, -1), Jn.reshape(1, -1))
+            m_r = 1.0 / float(Jn @ self._tmp)
+            self.m_r[k] = m_r
+            self._set_pair(int(k), m_r)
+
+    def measure(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per-capsule normal force (N), and the contact force (N) and moment about the
+        TCP (N m) that the hand exerts on the gripper through contact."""
+        model, data, ix = self.model, self.data, self.ix
+        per_capsule = np.zeros(len(ix.capsule_geoms))
+        F = np.zeros(3)
+        T = np.zeros(3)
+        p_e = data.site_xpos[ix.ee_site]
+        for i in range(data.ncon):
+            con = data.contact[i]
+            g1, g2 = int(con.geom[0]), int(con.geom[1])
+            if g1 == ix.hand_geom:
+                cap, sign = ix.geom_to_capsule.get(g2), 1.0
+            elif g2 == ix.hand_geom:
+                cap, sign = ix.geom_to_capsule.get(g1), -1.0
+            else:
+                continue
+            if cap is None:
+                continue
+            mujoco.mj_contactForce(model, data, i, self._f6)
+            fn = self._f6[0]
+            per_capsule[cap] = max(per_capsule[cap], fn)
+            if cap == ix.gripper_capsule:
+                # contact frame row 0 is the normal from geom1 to geom2; the force pushes
+                # geom2 away from geom1, so the hand pushes the robot along +/- normal.
+                f_world = sign * fn * con.frame[:3]
+                F += f_world
+                T += np.cross(con.pos - p_e, f_world)
+        return per_capsule, F, T

@@ -1,0 +1,293 @@
+"""HRCEnv: the shared MuJoCo simulation of every hrc_gym scenario.
+
+Physics only: a torque-controlled UR5e (``envs_assets/ur5e.xml``), the dynamic human
+hand driven by a behaviour, physical hand-robot contact of the body region's
+stiffness, a gripper with a weld grasp assist, and the measurements a real cell
+would give. The scenario (trajectory, human, start state, reward) is configured by
+subclasses such as :class:`hrc_gym.envs.track.TrackEnv`, whose docstring is the
+user manual.
+"""
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
+
+from hrc_gym.assets import asset_path
+from hrc_gym.control.gripper import GripperLogic
+from hrc_gym.control.trajectory import TaskReference
+from hrc_gym.envs.contact_model import HandContactModel
+from hrc_gym.envs.grasp import GraspAssist
+from hrc_gym.envs.scene_index import SceneIndex
+from hrc_gym.human import HandCommand, HandDrive, HumanBehaviour, HumanContext, make_behaviour
+from hrc_gym.robot import names
+from hrc_gym.safety.body_regions import BodyRegion, get_region
+
+# Observation layout: (name, size, unit). The env docstrings document the same table.
+OBS_LAYOUT: tuple[tuple[str, int, str], ...] = (
+    ("q", 6, "rad"),
+    ("qd", 6, "rad/s"),
+    ("ee_pos", 3, "m"),
+    ("ee_vel", 3, "m/s"),
+    ("ee_quat", 4, "unit quaternion (w, x, y, z)"),
+    ("p_d", 3, "m"),
+    ("v_d", 3, "m/s"),
+    ("hand_pos", 3, "m"),
+    ("hand_vel", 3, "m/s"),
+    ("F_h", 3, "N"),
+    ("T_h", 3, "N m"),
+    ("gripper_opening", 1, "m (per finger, 0 = closed)"),
+    ("u_d", 1, "1 = close, 0 = open"),
+)
+OBS_DIM = sum(n for _, n, _ in OBS_LAYOUT)
+
+BehaviourSpec = HumanBehaviour | str | tuple | dict | Callable
+
+
+class HRCEnv(MujocoEnv):
+    """Base class; see :class:`hrc_gym.envs.track.TrackEnv` for the user manual."""
+
+    metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 100}
+
+    def __init__(
+        self,
+        *,
+        trajectory: Callable[[float], TaskReference],
+        human: BehaviourSpec,
+        home_qpos: np.ndarray,
+        hand_start: np.ndarray,
+        body_region: str | BodyRegion = "hand",
+        control_dt: float = 0.01,
+        physics_dt: float = 0.002,
+        reset_noise_scale: float = 0.01,
+        hand_start_noise: float = 0.02,
+        hand_drive: HandDrive | None = None,
+        contact_damping_ratio: float = 0.05,
+        render_mode: str | None = None,
+        width: int = 640,
+        height: int = 480,
+        camera_name: str = "side",
+    ):
+        if not (np.isfinite(physics_dt) and physics_dt > 0 and np.isfinite(control_dt) and control_dt > 0):
+            raise ValueError(f"control_dt and physics_dt must be positive, got {control_dt}, {physics_dt}")
+        frame_skip = int(round(control_dt / physics_dt))
+        if frame_skip < 1 or abs(frame_skip * physics_dt - control_dt) > 1e-9:
+            raise ValueError(f"control_dt={control_dt} must be a whole multiple of physics_dt={physics_dt}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: {self.metadata['render_modes']}")
+        self.metadata = {**type(self).metadata, "render_fps": int(round(1.0 / control_dt))}
+        self._physics_dt = float(physics_dt)
+        self.region = body_region if isinstance(body_region, BodyRegion) else get_region(body_region)
+        super().__init__(
+            str(asset_path("scene.xml")),
+            frame_skip,
+            observation_space=spaces.Box(-np.inf, np.inf, shape=(OBS_DIM,), dtype=np.float64),
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_name=camera_name,
+        )
+        self.ix = SceneIndex(self.model)
+        tau_max = self.model.actuator_ctrlrange[self.ix.arm_act, 1].astype(np.float32)
+        self.action_space = spaces.Box(-tau_max, tau_max, dtype=np.float32)
+        self.capsule_names = names.CAPSULES
+        self.trajectory = trajectory
+        self.behaviour = make_behaviour(human)
+        self.home_qpos = np.asarray(home_qpos, dtype=float).copy()
+        self.hand_start = np.asarray(hand_start, dtype=float).copy()
+        if self.home_qpos.shape != (6,) or self.hand_start.shape != (3,):
+            raise ValueError("home_qpos must have shape (6,) and hand_start shape (3,)")
+        self.reset_noise_scale = float(reset_noise_scale)
+        self.hand_start_noise = float(hand_start_noise)
+        # Body region: the hand sphere's mass is the region's effective mass m_h.
+        hb = self.ix.hand_body
+        scale = self.region.m_h / float(self.model.body_mass[hb])
+        self.model.body_mass[hb] *= scale
+        self.model.body_inertia[hb] *= scale
+        self.drive = hand_drive if hand_drive is not None else HandDrive(m_h=self.region.m_h)
+        self.contact = HandContactModel(self.model, self.data, self.ix, k=self.region.k, zeta=contact_damping_ratio)
+        self.grasp = GraspAssist(self.model, self.data, self.ix)
+        self.gripper = GripperLogic()
+        self.t = 0.0
+        self._vel6 = np.zeros(6)
+        self._meas = self._zero_measurement()
+        self._cmd = HandCommand(p=self.hand_start, v=np.zeros(3), a=np.zeros(3))
+
+    def _initialize_simulation(self):
+        model, data = super()._initialize_simulation()
+        model.opt.timestep = self._physics_dt
+        return model, data
+
+    # ------------------------------------------------------------------ helpers
+    def _zero_measurement(self) -> dict[str, Any]:
+        K = len(names.CAPSULES)
+        return {"contact_forces": np.zeros(K), "F_h": np.zeros(3), "T_h": np.zeros(3), "u": 0.0}
+
+    def _check_action(self, action) -> np.ndarray:
+        try:
+            tau = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"action must be an array of 6 joint torques (N m), got {action!r}") from exc
+        if tau.shape != (6,):
+            raise ValueError(f"action must have shape (6,) (joint torques, N m), got shape {tau.shape}")
+        bad = np.flatnonzero(~np.isfinite(tau))
+        if bad.size:
+            raise ValueError(f"action must be finite; joints {bad.tolist()} are {tau[bad].tolist()}")
+        return np.clip(tau, self.action_space.low, self.action_space.high)
+
+    def _ee_velocity(self) -> np.ndarray:
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.ix.ee_site, self._vel6, 0)
+        return self._vel6[3:].copy()
+
+    def _segments(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        sx = self.data.site_xpos
+        return {c: (sx[s[0]].copy(), sx[s[1]].copy()) for c, s in zip(names.CAPSULES, self.ix.capsule_sites)}
+
+    def _human_context(self) -> HumanContext:
+        d, ix = self.data, self.ix
+        forces = self._meas["contact_forces"]
+        return HumanContext(
+            t=self.t,
+            p=d.qpos[ix.hand_qpos],
+            v=d.qvel[ix.hand_qvel],
+            ee_pos=d.site_xpos[ix.ee_site],
+            ee_vel=self._ee_velocity(),
+            ee_rot=d.site_xmat[ix.ee_site].reshape(3, 3),
+            segments=self._segments(),
+            radii=dict(zip(names.CAPSULES, ix.capsule_radii.tolist())),
+            r_h=self.contact.r_h,
+            contact_force=float(forces.max()),
+            in_contact_with=tuple(c for c, f in zip(names.CAPSULES, forces) if f > 0.0),
+        )
+
+    # ------------------------------------------------------------------ gym API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super(MujocoEnv, self).reset(seed=seed)
+        mujoco.mj_resetData(self.model, self.data)
+        rng = self.np_random
+        ix, d = self.ix, self.data
+        d.qpos[ix.arm_qpos] = self.home_qpos + rng.uniform(-1, 1, 6) * self.reset_noise_scale
+        d.qpos[ix.hand_qpos] = self.hand_start + rng.uniform(-1, 1, 3) * self.hand_start_noise
+        self.t = 0.0
+        self.grasp.reset()
+        self.gripper.reset()
+        ref = self.trajectory(0.0)
+        d.qpos[ix.finger_qpos] = ix.finger_range[1] if ref.u < 0.5 else ix.finger_range[0]
+        mujoco.mj_forward(self.model, self.data)
+        self._meas = self._zero_measurement()
+        self.behaviour.reset(np.random.default_rng(int(rng.integers(2**63))), self._human_context())
+        self._cmd = HandCommand(p=d.qpos[ix.hand_qpos], v=np.zeros(3), a=np.zeros(3))
+        if self.render_mode == "human":
+            self.render()
+        return self._get_obs(ref), self._get_info(ref, diverged=False)
+
+    def step(self, action):
+        tau = self._check_action(action)
+        model, d, ix = self.model, self.data, self.ix
+        ref = self.trajectory(self.t)
+        u = self.gripper(ref.u, self._meas["T_h"])
+        self.grasp.update(u)
+        cmd = self.behaviour.command(self._human_context())
+        self._cmd = cmd
+        d.ctrl[ix.arm_act] = tau
+        peak = np.zeros(len(names.CAPSULES))
+        h = self._physics_dt
+        F_c, T_c = np.zeros(3), np.zeros(3)
+        for s in range(self.frame_skip):
+            ts = s * h
+            sub = HandCommand(p=cmd.p + cmd.v * ts + 0.5 * cmd.a * ts * ts, v=cmd.v + cmd.a * ts, a=cmd.a)
+            f_hand = self.drive.force(d.qpos[ix.hand_qpos], d.qvel[ix.hand_qvel], sub)
+            d.xfrc_applied[:] = 0.0
+            if cmd.holding:
+                # The hand's wrench at the TCP (guiding, eq. 4 / handover twist), and its reaction.
+                p_e = d.site_xpos[ix.ee_site]
+                com = d.xipos[ix.gripper_body]
+                d.xfrc_applied[ix.gripper_body, :3] = cmd.force_ee
+                d.xfrc_applied[ix.gripper_body, 3:] = cmd.torque_ee + np.cross(p_e - com, cmd.force_ee)
+                f_hand = f_hand - cmd.force_ee
+            d.xfrc_applied[ix.hand_body, :3] = f_hand
+            self.contact.update()
+            mujoco.mj_step(model, d)
+            per_cap, F_s, T_s = self.contact.measure()
+            np.maximum(peak, per_cap, out=peak)
+            F_c += F_s / self.frame_skip  # the F/T sensor reports the mean over the control period
+            T_c += T_s / self.frame_skip
+        d.xfrc_applied[:] = 0.0
+        self.t += self.dt
+        F_h = F_c + (cmd.force_ee if cmd.holding else 0.0)
+        T_h = T_c + (cmd.torque_ee if cmd.holding else 0.0)
+        self._meas = {"contact_forces": peak, "F_h": F_h, "T_h": T_h, "u": u}
+        diverged = not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
+        ref_next = self.trajectory(self.t)
+        obs = self._get_obs(ref_next)
+        reward = self._reward(ref_next)
+        info = self._get_info(ref_next, diverged=diverged)
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, diverged, False, info
+
+    # ------------------------------------------------------------------ outputs
+    def _reward(self, ref: TaskReference) -> float:
+        """Default task reward: minus the EE tracking error ``‖p_e - p_d‖`` (m)."""
+        return -float(np.linalg.norm(self.data.site_xpos[self.ix.ee_site] - ref.p))
+
+    def _get_obs(self, ref: TaskReference) -> np.ndarray:
+        d, ix = self.data, self.ix
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, d.site_xmat[ix.ee_site])
+        obs = np.concatenate(
+            [
+                d.qpos[ix.arm_qpos],
+                d.qvel[ix.arm_qvel],
+                d.site_xpos[ix.ee_site],
+                self._ee_velocity(),
+                quat,
+                ref.p,
+                ref.v,
+                d.qpos[ix.hand_qpos],
+                d.qvel[ix.hand_qvel],
+                self._meas["F_h"],
+                self._meas["T_h"],
+                [float(np.mean(d.qpos[ix.finger_qpos]))],
+                [ref.u],
+            ]
+        )
+        return np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
+
+    def _get_info(self, ref: TaskReference, diverged: bool) -> dict[str, Any]:
+        d, ix = self.data, self.ix
+        dist, _, _ = self.contact.closest_points()
+        forces = self._meas["contact_forces"]
+        return {
+            "time": self.t,
+            "q": d.qpos[ix.arm_qpos].copy(),
+            "qd": d.qvel[ix.arm_qvel].copy(),
+            "q_fingers": d.qpos[ix.finger_qpos].copy(),
+            "qd_fingers": d.qvel[ix.finger_qvel].copy(),
+            "ee_pos": d.site_xpos[ix.ee_site].copy(),
+            "ee_vel": self._ee_velocity(),
+            "ee_rot": d.site_xmat[ix.ee_site].reshape(3, 3).copy(),
+            "hand_pos": d.qpos[ix.hand_qpos].copy(),
+            "hand_vel": d.qvel[ix.hand_qvel].copy(),
+            "hand_acc": d.qacc[ix.hand_qvel].copy(),
+            "hand_target": self._cmd.p.copy(),
+            "hand_holding": bool(self._cmd.holding),
+            "distances": dist,
+            "contact_forces": forces.copy(),
+            "contact_force": float(forces.max()),
+            "F_h": self._meas["F_h"].copy(),
+            "T_h": self._meas["T_h"].copy(),
+            "p_d": ref.p.copy(),
+            "v_d": ref.v.copy(),
+            "a_d": ref.a.copy(),
+            "R_d": ref.R.copy(),
+            "w_d": ref.w.copy(),
+            "dw_d": ref.dw.copy(),
+            "u_d": float(ref.u),
+            "gripper_u": float(self._meas["u"]),
+            "holding_block": self.grasp.holding,
+            "diverged": bool(diverged),
+        }

@@ -1,0 +1,74 @@
+"""SceneIndex: MuJoCo ids and addresses of the named parts of ``scene.xml``.
+
+All lookups by name happen once here; the env and its helpers only use indices.
+"""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from hrc_gym.robot import names
+
+HAND_JOINTS = ("hand_x", "hand_y", "hand_z")
+HAND_BODY = "hand"
+HAND_GEOM = "hand"
+BLOCKS = ("block0", "block1", "block2")
+
+
+def _id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:
+    i = mujoco.mj_name2id(model, obj, name)
+    if i < 0:
+        raise ValueError(f"scene has no {obj.name[6:].lower()} named {name!r}")
+    return i
+
+
+class SceneIndex:
+    """Indices into ``mjModel``/``mjData`` for the robot, the hand and the objects."""
+
+    def __init__(self, model: mujoco.MjModel):
+        J, A, G, B, S = (
+            mujoco.mjtObj.mjOBJ_JOINT,
+            mujoco.mjtObj.mjOBJ_ACTUATOR,
+            mujoco.mjtObj.mjOBJ_GEOM,
+            mujoco.mjtObj.mjOBJ_BODY,
+            mujoco.mjtObj.mjOBJ_SITE,
+        )
+        arm = [_id(model, J, j) for j in names.ARM_JOINTS]
+        self.arm_qpos = np.array([model.jnt_qposadr[j] for j in arm])
+        self.arm_qvel = np.array([model.jnt_dofadr[j] for j in arm])
+        fingers = [_id(model, J, j) for j in names.FINGER_JOINTS]
+        self.finger_qpos = np.array([model.jnt_qposadr[j] for j in fingers])
+        self.finger_qvel = np.array([model.jnt_dofadr[j] for j in fingers])
+        hand = [_id(model, J, j) for j in HAND_JOINTS]
+        self.hand_qpos = np.array([model.jnt_qposadr[j] for j in hand])
+        self.hand_qvel = np.array([model.jnt_dofadr[j] for j in hand])
+        self.arm_act = np.array([_id(model, A, a) for a in names.ARM_MOTORS])
+        self.finger_act = np.array([_id(model, A, a) for a in names.FINGER_ACTUATORS])
+        self.hand_body = _id(model, B, HAND_BODY)
+        self.hand_geom = _id(model, G, HAND_GEOM)
+        self.gripper_body = _id(model, B, names.GRIPPER_BODY)
+        self.ee_site = _id(model, S, names.EE_SITE)
+        self.capsule_geoms = np.array([_id(model, G, names.capsule_geom(c)) for c in names.CAPSULES])
+        self.capsule_bodies = model.geom_bodyid[self.capsule_geoms].copy()
+        self.capsule_sites = np.array([[_id(model, S, s) for s in names.capsule_sites(c)] for c in names.CAPSULES])
+        self.capsule_radii = model.geom_size[self.capsule_geoms, 0].copy()
+        # One explicit contact pair per capsule (the compiler may order the two geoms).
+        pair_of_geom = {}
+        for p in range(model.npair):
+            g1, g2 = int(model.pair_geom1[p]), int(model.pair_geom2[p])
+            if self.hand_geom in (g1, g2):
+                pair_of_geom[g2 if g1 == self.hand_geom else g1] = p
+        missing = [names.CAPSULES[k] for k, g in enumerate(self.capsule_geoms) if int(g) not in pair_of_geom]
+        if missing:
+            raise ValueError(f"scene lacks hand contact pairs for capsules {missing}")
+        self.capsule_pairs = np.array([pair_of_geom[int(g)] for g in self.capsule_geoms])
+        self.geom_to_capsule = {int(g): k for k, g in enumerate(self.capsule_geoms)}
+        self.gripper_capsule = names.CAPSULES.index("gripper")
+        self.blocks = tuple(b for b in BLOCKS if mujoco.mj_name2id(model, B, b) >= 0)
+        self.block_bodies = np.array([_id(model, B, b) for b in self.blocks], dtype=int)
+        self.block_welds = np.array(
+            [_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, f"grasp_{b}") for b in self.blocks], dtype=int
+        )
+        fl = [_id(model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in ("finger_left_pad", "finger_right_pad")]
+        self.finger_pads = np.array(fl)
+        self.finger_range = model.jnt_range[fingers[0]].copy()

@@ -1,0 +1,19 @@
+"""All concrete behaviours (re-exported from ``behaviours_*`` modules)."""
+
+from __future__ import annotations
+
+from hrc_gym.human.behaviours_contact import Approach, Guide, Handover
+from hrc_gym.human.behaviours_motion import PassBy, RandomReach, Reach, Still, Trajectory
+from hrc_gym.human.behaviours_sequence import Sequence
+
+__all__ = [
+    "Still",
+    "Reach",
+    "Approach",
+    "PassBy",
+    "RandomReach",
+    "Trajectory",
+    "Guide",
+    "Handover",
+    "Sequence",
+]

@@ -1,0 +1,65 @@
+"""Composite behaviour: run several behaviours one after another."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import ClassVar
+
+import numpy as np
+
+from hrc_gym.human.behaviour import HumanBehaviour
+from hrc_gym.human.context import HandCommand, HumanContext
+
+__all__ = ["Sequence"]
+
+
+class Sequence(HumanBehaviour):
+    """Run ``behaviours`` in order, switching when the current one is ``done``.
+
+    Items are anything :func:`hrc_gym.human.make_behaviour` accepts. Each child is
+    reset with the context of its switch step and its own generator, seeded at the
+    Sequence's reset (so equal seeds give equal runs). The last child keeps
+    commanding after it is done; the Sequence is ``done`` when the last child is.
+    """
+
+    name: ClassVar[str] = "sequence"
+
+    def __init__(self, *, behaviours: Iterable[object] = ()) -> None:
+        from hrc_gym.human.registry import make_behaviour  # avoid an import cycle
+
+        if isinstance(behaviours, (str, bytes)) or not isinstance(behaviours, Iterable):
+            raise ValueError(f"Sequence.behaviours must be a list of specs, got {behaviours!r}")
+        self.behaviours: tuple[HumanBehaviour, ...] = tuple(make_behaviour(b) for b in behaviours)
+        if not self.behaviours:
+            raise ValueError("Sequence needs at least one behaviour")
+        self.index = 0
+
+    def reset(self, rng: np.random.Generator, ctx: HumanContext) -> None:
+        super().reset(rng, ctx)
+        seeds = rng.integers(0, 2**63 - 1, size=len(self.behaviours))
+        self._rngs = [np.random.default_rng(int(s)) for s in seeds]
+        self.index = 0
+        self.behaviours[0].reset(self._rngs[0], ctx)
+
+    @property
+    def current(self) -> HumanBehaviour:
+        """The behaviour currently in charge."""
+        return self.behaviours[self.index]
+
+    def command(self, ctx: HumanContext) -> HandCommand:
+        self._require_reset()
+        while self.current.done and self.index + 1 < len(self.behaviours):
+            self.index += 1
+            self.current.reset(self._rngs[self.index], ctx)
+        return self.current.command(ctx)
+
+    @property
+    def done(self) -> bool:
+        return (
+            hasattr(self, "_rngs")
+            and self.index == len(self.behaviours) - 1
+            and self.current.done
+        )
+
+    def __repr__(self) -> str:
+        return f"Sequence(behaviours={list(self.behaviours)!r})"

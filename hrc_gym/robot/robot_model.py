@@ -1,0 +1,190 @@
+"""RobotModel: rigid-body quantities of the UR5e from Pinocchio, built from the MJCF.
+
+One state ``(q, q̇)`` in, everything the safety layer and the task controller need
+out (paper eq. (1)): ``M``, ``C q̇ + G``, ``G``, the end-effector Jacobians
+``J_v``, ``J_ω`` and their drift ``J̇ q̇``, and for every link capsule the positions,
+Jacobians, velocities and ``J̇ q̇`` of its two end points ``p_r,i``, ``p_r,i+1``.
+
+The model is built from ``envs_assets/ur5e.xml`` — the same file MuJoCo
+simulates — so the two engines share every number (checked in
+``tests/robot/test_robot_model.py``). The gripper fingers are joints of that file;
+the arm quantities are the 6x6 / 6-vector arm blocks of the full model evaluated
+at the given finger state (the finger-arm inertial coupling ``M_af q̈_f`` is the
+only term left out, and it vanishes when the fingers are at rest).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from hrc_gym.assets import asset_path
+from hrc_gym.robot import names
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass
+class RobotState:
+    """Quantities of one robot state; arrays are owned by the state.
+
+    Shapes: ``n = 6`` arm joints, ``K`` capsules, end points indexed ``[k, 0]``
+    (``p_r,i``) and ``[k, 1]`` (``p_r,i+1``). World frame, SI units.
+    """
+
+    q: np.ndarray  # (n,) rad
+    qd: np.ndarray  # (n,) rad/s
+    M: np.ndarray  # (n, n) inertia matrix incl. armature, kg m^2
+    bias: np.ndarray  # (n,) C(q, q̇) q̇ + G(q), N m
+    damping: np.ndarray  # (n,) joint viscous friction coefficients, N m s/rad
+    ee_pos: np.ndarray  # (3,) p_e, m
+    ee_rot: np.ndarray  # (3, 3) R_e
+    ee_vel: np.ndarray  # (3,) ṗ_e, m/s
+    ee_omega: np.ndarray  # (3,) ω_e, rad/s
+    J_v: np.ndarray  # (3, n)
+    J_w: np.ndarray  # (3, n)
+    ee_dJdq_v: np.ndarray  # (3,) J̇_v q̇ (classical), m/s^2
+    ee_dJdq_w: np.ndarray  # (3,) J̇_ω q̇, rad/s^2
+    cap_pos: np.ndarray  # (K, 2, 3) capsule end points, m
+    cap_vel: np.ndarray  # (K, 2, 3) m/s
+    cap_jac: np.ndarray  # (K, 2, 3, n)
+    cap_dJdq: np.ndarray  # (K, 2, 3) classical acceleration at q̈ = 0, m/s^2
+
+    @property
+    def passive(self) -> np.ndarray:
+        """Joint friction torque ``-D q̇`` acting on the arm (N m)."""
+        return -self.damping * self.qd
+
+
+class RobotModel:
+    """Pinocchio dynamics of the arm described by an MJCF file.
+
+    Args:
+        mjcf_path: robot-only MJCF; defaults to the packaged ``ur5e.xml``.
+    """
+
+    def __init__(self, mjcf_path: str | Path | None = None):
+        path = Path(mjcf_path) if mjcf_path is not None else asset_path("ur5e.xml")
+        self.mjcf_path = path
+        self.model = pin.buildModelFromMJCF(str(path))
+        self.data = self.model.createData()
+        joint_names = list(self.model.names)
+        missing = [j for j in names.ARM_JOINTS if j not in joint_names]
+        if missing:
+            raise ValueError(f"{path}: arm joints {missing} not found; model has {joint_names[1:]}")
+        self.n = len(names.ARM_JOINTS)
+        self._arm_idx = np.array([self.model.idx_vs[self.model.getJointId(j)] for j in names.ARM_JOINTS])
+        if not np.array_equal(self._arm_idx, np.arange(self.n)):
+            raise ValueError("the arm joints must be the first joints of the model")
+        self.n_extra = self.model.nv - self.n
+        # Geometry and limits read from the same file through MuJoCo's compiler.
+        mj = mujoco.MjModel.from_xml_path(str(path))
+        self.capsule_names: tuple[str, ...] = tuple(
+            c for c in names.CAPSULES if mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_GEOM, names.capsule_geom(c)) >= 0
+        )
+        self.capsule_radii = np.array([mj.geom(names.capsule_geom(c)).size[0] for c in self.capsule_names])
+        self.tau_max = np.array([mj.actuator(a).ctrlrange[1] for a in names.ARM_MOTORS])
+        self.q_min = np.array([mj.joint(j).range[0] for j in names.ARM_JOINTS])
+        self.q_max = np.array([mj.joint(j).range[1] for j in names.ARM_JOINTS])
+        self.damping = np.array(self.model.damping[: self.n])
+        self._ee_fid = self.model.getFrameId(names.EE_SITE)
+        self._cap_fids = tuple(
+            tuple(self.model.getFrameId(s) for s in names.capsule_sites(c)) for c in self.capsule_names
+        )
+        self._zero_a = np.zeros(self.model.nv)
+
+    @property
+    def n_capsules(self) -> int:
+        return len(self.capsule_names)
+
+    def _full(self, q, qd, q_extra, qd_extra) -> tuple[np.ndarray, np.ndarray]:
+        q = np.asarray(q, dtype=float)
+        qd = np.asarray(qd, dtype=float)
+        if q.shape != (self.n,) or qd.shape != (self.n,):
+            raise ValueError(f"q and qd must have shape ({self.n},), got {q.shape} and {qd.shape}")
+        qe = np.zeros(self.n_extra) if q_extra is None else np.asarray(q_extra, dtype=float)
+        vde = np.zeros(self.n_extra) if qd_extra is None else np.asarray(qd_extra, dtype=float)
+        return np.concatenate([q, qe]), np.concatenate([qd, vde])
+
+    def compute(self, q, qd, q_extra=None, qd_extra=None) -> RobotState:
+        """Evaluate every quantity at ``(q, q̇)`` (arm) and the finger state (default 0)."""
+        model, data = self.model, self.data
+        qf, vf = self._full(q, qd, q_extra, qd_extra)
+        n = self.n
+        pin.computeAllTerms(model, data, qf, vf)  # M (upper), nle, joint Jacobians, kinematics
+        M = np.triu(data.M[:n, :n])
+        M = M + np.triu(M, 1).T
+        bias = np.array(data.nle[:n])
+        # Second pass: accelerations at q̈ = 0 give the J̇ q̇ drift terms.
+        pin.forwardKinematics(model, data, qf, vf, self._zero_a)
+        pin.updateFramePlacements(model, data)
+
+        def frame(fid):
+            J = pin.getFrameJacobian(model, data, int(fid), _LWA)[:, :n]
+            acc = pin.getFrameClassicalAcceleration(model, data, int(fid), _LWA)
+            vel = pin.getFrameVelocity(model, data, int(fid), _LWA)
+            return J, acc, vel
+
+        J, acc, vel = frame(self._ee_fid)
+        ee = data.oMf[self._ee_fid]
+        K = self.n_capsules
+        cap_pos = np.empty((K, 2, 3))
+        cap_vel = np.empty((K, 2, 3))
+        cap_jac = np.empty((K, 2, 3, n))
+        cap_dJdq = np.empty((K, 2, 3))
+        for k in range(K):
+            for e in range(2):
+                fid = self._cap_fids[k][e]
+                Jk, ak, vk = frame(fid)
+                cap_pos[k, e] = data.oMf[fid].translation
+                cap_jac[k, e] = Jk[:3]
+                cap_dJdq[k, e] = ak.linear
+                cap_vel[k, e] = vk.linear
+        return RobotState(
+            q=qf[:n].copy(),
+            qd=vf[:n].copy(),
+            M=M,
+            bias=bias,
+            damping=self.damping.copy(),
+            ee_pos=np.array(ee.translation),
+            ee_rot=np.array(ee.rotation),
+            ee_vel=np.array(vel.linear),
+            ee_omega=np.array(vel.angular),
+            J_v=np.array(J[:3]),
+            J_w=np.array(J[3:]),
+            ee_dJdq_v=np.array(acc.linear),
+            ee_dJdq_w=np.array(acc.angular),
+            cap_pos=cap_pos,
+            cap_vel=cap_vel,
+            cap_jac=cap_jac,
+            cap_dJdq=cap_dJdq,
+        )
+
+    def gravity(self, q, q_extra=None) -> np.ndarray:
+        """``G(q)`` of eq. (1) for the arm joints (N m)."""
+        qf, _ = self._full(q, np.zeros(self.n), q_extra, None)
+        return np.array(pin.computeGeneralizedGravity(self.model, self.data, qf)[: self.n])
+
+    def ee_pose(self, q, q_extra=None) -> tuple[np.ndarray, np.ndarray]:
+        """Forward kinematics of the TCP: ``(p_e, R_e)``."""
+        qf, _ = self._full(q, np.zeros(self.n), q_extra, None)
+        pin.framesForwardKinematics(self.model, self.data, qf)
+        T = self.data.oMf[self._ee_fid]
+        return np.array(T.translation), np.array(T.rotation)
+
+    def ee_jacobian(self, q, q_extra=None) -> np.ndarray:
+        """(6, n) TCP Jacobian ``[J_v; J_ω]`` in the world frame."""
+        qf, _ = self._full(q, np.zeros(self.n), q_extra, None)
+        J = pin.computeFrameJacobian(self.model, self.data, qf, self._ee_fid, _LWA)
+        return np.array(J[:, : self.n])
+
+    def effective_mass(self, state: RobotState, J_point: np.ndarray, direction: np.ndarray) -> float:
+        """Robot effective mass ``m_r = (u^T J M^-1 J^T u)^-1`` along ``direction`` at a point
+        with (3, n) Jacobian ``J_point`` (ISO/TS 15066 eq. A.4)."""
+        u = np.asarray(direction, dtype=float)
+        u = u / np.linalg.norm(u)
+        Ju = J_point.T @ u
+        return float(1.0 / (Ju @ np.linalg.solve(state.M, Ju)))
