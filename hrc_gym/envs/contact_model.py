@@ -26,7 +26,9 @@ import numpy as np
 
 from hrc_gym.envs.scene_index import SceneIndex
 
-NEAR_CONTACT = 0.05  # m: pairs closer than this get their solref refreshed every step
+NEAR_CONTACT = 0.08  # m: pairs closer than this at the start of a control step are "near":
+# their solref is refreshed every physics step and their contacts measured. 8 cm covers a
+# 2 m/s hand meeting a 2 m/s link within one 10 ms control step with a 4 cm margin.
 
 
 class HandContactModel:
@@ -81,12 +83,19 @@ class HandContactModel:
         surface = c - ix.capsule_radii[:, None] * n
         return dist, n, surface
 
-    def update(self) -> None:
-        """Refresh ``k_mj`` of the pairs near contact (call before ``mj_step``; needs
+    def near(self) -> np.ndarray:
+        """Indices of the capsules within :data:`NEAR_CONTACT` of the hand."""
+        dist, _, _ = self.closest_points()
+        return np.flatnonzero(dist < NEAR_CONTACT)
+
+    def update(self, near: np.ndarray) -> None:
+        """Refresh ``k_mj`` of the pairs ``near`` (call before ``mj_step``; needs
         ``mj_forward`` or a previous ``mj_step`` for positions and the factorised ``M``)."""
         model, data, ix = self.model, self.data, self.ix
+        if near.size == 0:
+            return
         dist, n, surface = self.closest_points()
-        for k in np.flatnonzero(dist < NEAR_CONTACT):
+        for k in near:
             mujoco.mj_jac(model, data, self._jacp, None, surface[k], int(ix.capsule_bodies[k]))
             Jn = n[k] @ self._jacp
             mujoco.mj_solveM(model, data, self._tmp.reshape(1, -1), Jn.reshape(1, -1))

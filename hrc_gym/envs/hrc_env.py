@@ -196,10 +196,12 @@ class HRCEnv(MujocoEnv):
         peak = np.zeros(len(names.CAPSULES))
         h = self._physics_dt
         F_c, T_c = np.zeros(3), np.zeros(3)
+        near = self.contact.near()
         for s in range(self.frame_skip):
             ts = s * h
-            sub = HandCommand(p=cmd.p + cmd.v * ts + 0.5 * cmd.a * ts * ts, v=cmd.v + cmd.a * ts, a=cmd.a)
-            f_hand = self.drive.force(d.qpos[ix.hand_qpos], d.qvel[ix.hand_qvel], sub)
+            f_hand = self.drive.force_raw(
+                d.qpos[ix.hand_qpos], d.qvel[ix.hand_qvel], cmd.p + cmd.v * ts + 0.5 * cmd.a * ts * ts, cmd.v + cmd.a * ts, cmd.a
+            )
             d.xfrc_applied[:] = 0.0
             if cmd.holding:
                 # The hand's wrench at the TCP (guiding, eq. 4 / handover twist), and its reaction.
@@ -209,8 +211,10 @@ class HRCEnv(MujocoEnv):
                 d.xfrc_applied[ix.gripper_body, 3:] = cmd.torque_ee + np.cross(p_e - com, cmd.force_ee)
                 f_hand = f_hand - cmd.force_ee
             d.xfrc_applied[ix.hand_body, :3] = f_hand
-            self.contact.update()
+            self.contact.update(near)
             mujoco.mj_step(model, d)
+            if near.size == 0:
+                continue  # no capsule within reach of the hand this control step: no contact
             per_cap, F_s, T_s = self.contact.measure()
             np.maximum(peak, per_cap, out=peak)
             F_c += F_s / self.frame_skip  # the F/T sensor reports the mean over the control period

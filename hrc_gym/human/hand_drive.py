@@ -58,9 +58,11 @@ class HandDrive:
 
     def force(self, p: np.ndarray, v: np.ndarray, cmd: HandCommand) -> np.ndarray:
         """Drive force (N, shape (3,)) for hand position ``p`` (m) and velocity ``v`` (m/s)."""
-        p = as_vec3(p, "p")
-        v = as_vec3(v, "v")
-        a_cmd = cmd.a + self.kp * (cmd.p - p) + self.kd * (cmd.v - v)
+        return self.force_raw(as_vec3(p, "p"), as_vec3(v, "v"), cmd.p, cmd.v, cmd.a)
+
+    def force_raw(self, p: np.ndarray, v: np.ndarray, p_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> np.ndarray:
+        """:meth:`force` without input validation (the env's physics loop; arrays (3,))."""
+        a_cmd = a_d + self.kp * (p_d - p) + self.kd * (v_d - v)
         f = self.m_h * a_cmd
         speed = float(np.linalg.norm(v))
         if speed > 1e-12:

@@ -39,7 +39,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from .body_regions import BodyRegion
 
@@ -232,6 +231,8 @@ def braking_acceleration(
     deterministic for a given seed. Raises ``ValueError`` if no sample is feasible.
     Elsewhere the suite uses the paper's value ``a_b = 0.18 m/s^2`` by default.
     """
+    from scipy.optimize import minimize  # lazy: keeps `import hrc_gym` fast
+
     qdd_norm = float(np.linalg.norm(np.asarray(qdd_max, dtype=float)))
     p_min = np.asarray(p_min, dtype=float)
     p_max = np.asarray(p_max, dtype=float)
