@@ -6,7 +6,6 @@ an installed wheel the same files are packaged as ``hrc_gym.envs_assets``
 """
 from __future__ import annotations
 
-from importlib import resources
 from pathlib import Path
 
 ROBOT_XML = "ur5e.xml"
@@ -15,18 +14,15 @@ SCENE_XML = "scene.xml"
 
 def assets_dir() -> Path:
     """Return the folder that holds ``ur5e.xml`` and ``scene.xml``."""
-    try:
-        packaged = Path(str(resources.files("hrc_gym.envs_assets")))
-        if (packaged / ROBOT_XML).is_file():
-            return packaged
-    except ModuleNotFoundError:
-        pass
-    source = Path(__file__).resolve().parent.parent / "envs_assets"
+    here = Path(__file__).resolve().parent
+    packaged = here / "envs_assets"  # installed wheel: hrc_gym/envs_assets/
+    if (packaged / ROBOT_XML).is_file():
+        return packaged
+    source = here.parent / "envs_assets"  # source checkout / editable install
     if (source / ROBOT_XML).is_file():
         return source
     raise FileNotFoundError(
-        f"hrc_gym assets not found (looked in the installed package 'hrc_gym.envs_assets' "
-        f"and in {source}); reinstall hrc_gym"
+        f"hrc_gym assets not found (looked in {packaged} and {source}); reinstall hrc_gym"
     )
 
 
