@@ -1,0 +1,76 @@
+"""OrientationSet: the constraint control set ``T_c`` for the EE attitude (eqs. 29, 32).
+
+``σ = e_o``, the vector part of the unit quaternion ``{η, e_o}`` of ``R_e R_dᵀ`` (taken with
+``η >= 0``). With ``ω = ω_e - R ω_d`` the angular velocity of ``R = R_e R_dᵀ`` (world frame),
+
+    ė_o = E ω,                E = (η I - [e_o]×) / 2
+    ë_o = E (J_ω q̈ + J̇_ω q̇ - [ω]× R ω_d - R ω̇_d) + Ė ω,   Ė = (η̇ I - [ė_o]×) / 2,  η̇ = -e_oᵀω/2
+
+and ``ë_o + K_od ė_o + K_op e_o = 0`` gives the rows (eq. 29):
+
+    A_c = E J_ω M^-1
+    a_c = E (J_ω q̈_0 + J̇_ω q̇ - [ω]× R ω_d - R ω̇_d) + Ė ω + K_od ė_o + K_op e_o
+
+The paper's printed ``a_c`` (eq. 32) is this expression with ``R ≈ I`` (``ω ≈ ω_e - ω_d``);
+here it is exact, which the finite-difference test checks.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from hrc_gym.control.task_set import _gain
+from hrc_gym.safety.barrier import Rows
+from hrc_gym.safety.context import SafetyContext
+
+
+def _skew(w: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+def quat_from_matrix(R: np.ndarray) -> tuple[float, np.ndarray]:
+    """Unit quaternion ``(η, ε)`` of a rotation matrix, with ``η >= 0``."""
+    tr = np.trace(R)
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        eta = 0.25 * s
+        eps = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / s
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        eps = np.zeros(3)
+        eps[i] = 0.25 * s
+        eps[j] = (R[j, i] + R[i, j]) / s
+        eps[k] = (R[k, i] + R[i, k]) / s
+        eta = (R[k, j] - R[j, k]) / s
+    if eta < 0:
+        eta, eps = -eta, -eps
+    return float(eta), eps
+
+
+def orientation_error(R_e, R_d) -> np.ndarray:
+    """``e_o = f_o(R_e R_dᵀ)`` of eq. (32)."""
+    return quat_from_matrix(np.asarray(R_e) @ np.asarray(R_d).T)[1]
+
+
+class OrientationSet:
+    """Args: ``K_od``, ``K_op`` (paper Table I: 20, 100)."""
+
+    def __init__(self, K_od=20.0, K_op=100.0):
+        self.K_od, self.K_op = _gain(K_od, "K_od"), _gain(K_op, "K_op")
+
+    def rows(self, ctx: SafetyContext, R_d, w_d, dw_d) -> Rows:
+        rs = ctx.robot
+        R_d = np.asarray(R_d, dtype=float)
+        w_d = np.asarray(w_d, dtype=float)
+        R = rs.ee_rot @ R_d.T
+        eta, e_o = quat_from_matrix(R)
+        w = rs.ee_omega - R @ w_d
+        E = 0.5 * (eta * np.eye(3) - _skew(e_o))
+        e_o_dot = E @ w
+        eta_dot = -0.5 * float(e_o @ w)
+        E_dot = 0.5 * (eta_dot * np.eye(3) - _skew(e_o_dot))
+        A = E @ rs.J_w @ ctx.Minv
+        drift_w = rs.J_w @ ctx.qdd0 + rs.ee_dJdq_w - _skew(w) @ R @ w_d - R @ np.asarray(dw_d, dtype=float)
+        a = E @ drift_w + E_dot @ w + self.K_od @ e_o_dot + self.K_op @ e_o
+        return Rows(A=A, a=a, labels=("orient_x", "orient_y", "orient_z"), equality=True, info={"e_o": e_o, "e_o_dot": e_o_dot})

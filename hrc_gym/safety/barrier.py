@@ -1,0 +1,70 @@
+"""Constraint rows and the zeroing-barrier base class (paper eqs. (14)-(16), (19)).
+
+Every constraint set returns :class:`Rows`: ``A τ + a >= 0`` (inequality) or
+``A τ + a = 0`` (equality), together with the quantities behind them so that one set
+of numbers feeds the QP, ``info``, the metrics and the plots.
+
+:class:`ZeroingBarrier` turns a barrier ``h(x, t)`` with ``ḣ = L_g h τ + (L_f h + ∂h/∂t)``
+into the rows of eq. (19): ``A = L_g h``, ``a = L_f h + ∂h/∂t + λ h``. A subclass only
+implements :meth:`ZeroingBarrier.terms`.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hrc_gym.safety.context import SafetyContext
+
+
+@dataclass(frozen=True)
+class Rows:
+    """``A τ + a >= 0`` (``equality=False``) or ``= 0``, one label per row.
+
+    ``info`` maps names (e.g. ``"h"``, ``"d"``, ``"v"``, ``"v_bar"``) to per-row arrays.
+    """
+
+    A: np.ndarray
+    a: np.ndarray
+    labels: tuple[str, ...]
+    equality: bool = False
+    info: dict = field(default_factory=dict)
+
+    @property
+    def m(self) -> int:
+        return int(self.a.shape[0])
+
+    @staticmethod
+    def empty(n: int, equality: bool = False) -> "Rows":
+        return Rows(A=np.zeros((0, n)), a=np.zeros(0), labels=(), equality=equality)
+
+    def residual(self, tau: np.ndarray) -> np.ndarray:
+        return self.A @ tau + self.a
+
+
+class ZeroingBarrier(ABC):
+    """Base of the TV-ZCBF sets: rows ``A = L_g h``, ``a = L_f h + ∂h/∂t + λ h`` (eq. 19).
+
+    Args:
+        lam: the class-K gain ``λ`` of eq. (15) (1/s; paper: 10).
+    """
+
+    def __init__(self, lam: float):
+        if not (np.isfinite(lam) and lam > 0):
+            raise ValueError(f"barrier gain lam must be positive, got {lam}")
+        self.lam = float(lam)
+
+    @abstractmethod
+    def terms(self, ctx: SafetyContext) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...], dict]:
+        """Return ``(h (m,), L_g h (m, n), L_f h + ∂h/∂t (m,), labels, info)``."""
+
+    def rows(self, ctx: SafetyContext) -> Rows:
+        h, Lg, drift, labels, info = self.terms(ctx)
+        info = {**info, "h": h}
+        return Rows(A=Lg, a=drift + self.lam * h, labels=labels, equality=False, info=info)
+
+    @staticmethod
+    def h_dot(rows: Rows, tau: np.ndarray, lam: float) -> np.ndarray:
+        """Predicted ``ḣ = A τ + a - λ h`` under torque ``τ``."""
+        return rows.A @ tau + rows.a - lam * rows.info["h"]

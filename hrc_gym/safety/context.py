@@ -1,0 +1,73 @@
+"""SafetyContext: the one snapshot every constraint set reads in a control step.
+
+It holds the robot state (from :class:`~hrc_gym.robot.RobotModel`), the control-affine
+split of eq. (1)/(3),
+
+    q̈ = M^-1 τ + q̈_0,    q̈_0 = M^-1 (J_v^T F_h + J_ω^T T_h - C q̇ - G - D q̇),
+
+(NOTES.md: ``g(x) = [0; M^-1]``; ``D q̇`` is the joint friction of the model file), and
+the human spheres as a tracker reports them. Built once per step, so every set shares
+one ``M^-1`` and one ``q̈_0``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hrc_gym.robot import RobotState
+
+
+@dataclass(frozen=True)
+class HumanSpheres:
+    """``S`` human spheres: centres ``p``, velocities ``v``, accelerations ``a`` (S, 3) in
+    m, m/s, m/s², radii ``r`` (S,) in m."""
+
+    p: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    r: np.ndarray
+
+    @classmethod
+    def one(cls, p, v, a, r: float) -> "HumanSpheres":
+        return cls(
+            p=np.asarray(p, float).reshape(1, 3),
+            v=np.asarray(v, float).reshape(1, 3),
+            a=np.asarray(a, float).reshape(1, 3),
+            r=np.array([float(r)]),
+        )
+
+    def __post_init__(self) -> None:
+        S = self.r.shape[0]
+        for name in ("p", "v", "a"):
+            arr = getattr(self, name)
+            if arr.shape != (S, 3):
+                raise ValueError(f"HumanSpheres.{name} must have shape ({S}, 3), got {arr.shape}")
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"HumanSpheres.{name} must be finite, got {arr}")
+
+    @property
+    def n(self) -> int:
+        return int(self.r.shape[0])
+
+
+@dataclass(frozen=True)
+class SafetyContext:
+    robot: RobotState
+    Minv: np.ndarray  # (n, n)
+    qdd0: np.ndarray  # (n,) joint acceleration at τ = 0
+    F_h: np.ndarray  # (3,) N
+    T_h: np.ndarray  # (3,) N m
+    hands: HumanSpheres
+
+    @classmethod
+    def build(cls, robot: RobotState, F_h, T_h, hands: HumanSpheres) -> "SafetyContext":
+        F_h = np.asarray(F_h, dtype=float)
+        T_h = np.asarray(T_h, dtype=float)
+        Minv = np.linalg.inv(robot.M)
+        tau_drift = robot.J_v.T @ F_h + robot.J_w.T @ T_h - robot.bias - robot.damping * robot.qd
+        return cls(robot=robot, Minv=Minv, qdd0=Minv @ tau_drift, F_h=F_h, T_h=T_h, hands=hands)
+
+    def point_accel_affine(self, J: np.ndarray, dJdq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A point's acceleration ``p̈ = (J M^-1) τ + (J q̈_0 + J̇ q̇)``; returns both terms."""
+        return J @ self.Minv, J @ self.qdd0 + dJdq

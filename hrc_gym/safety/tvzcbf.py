@@ -1,0 +1,71 @@
+"""TVZCBFSet: the safety control set ``T_s`` of the proposed method (eqs. 18-24).
+
+One time-varying zeroing barrier per (link capsule i × human sphere j):
+
+    h_ij = v_ij - v̄(d_ij)                                                    (18)
+
+with ``d_ij`` the sphere-capsule surface distance (eq. 5), ``v_ij = ḋ_ij`` (eq. 6) and
+``v̄`` the ISO/TS 15066 boundary (eq. 13, :class:`~hrc_gym.safety.iso15066.Boundary`).
+Differentiating (NOTES.md, "TV-ZCBF row", with the corrected signs of eq. 21):
+
+    ḣ = d̈ - v̄'(d) v,   d̈ = J_r q̈ + d̈|_{q̈=0},   J_r = -nᵀ((1-t) J_a + t J_b)
+    A_ij = J_r M^-1                                                           (20)
+    a_ij = d̈|_{τ=0} - v̄'(d) v + λ h,   d̈|_{τ=0} = J_r q̈_0 + d̈|_{q̈=0}      (21), (22)
+
+where ``d̈|_{τ=0}`` is evaluated with the end-point accelerations the robot would have at
+``τ = 0`` (``J q̈_0 + J̇ q̇``) and the hand's (tracked) acceleration. Rows: ``A τ + a >= 0``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from hrc_gym.safety.barrier import ZeroingBarrier
+from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.geometry import distance_accel, distance_rate, segment_distance_batch
+from hrc_gym.safety.iso15066 import Boundary
+
+
+class TVZCBFSet(ZeroingBarrier):
+    """Args:
+    boundary: the velocity boundary ``v̄(d)`` (body region, ``a_b``, ``ε``).
+    capsule_names, capsule_radii: the robot's link capsules (from :class:`RobotModel`).
+    lam: ``λ`` of eq. (19) (paper: 10 1/s).
+    """
+
+    def __init__(self, boundary: Boundary, capsule_names, capsule_radii, lam: float = 10.0):
+        super().__init__(lam)
+        self.boundary = boundary
+        self.capsule_names = tuple(capsule_names)
+        self.capsule_radii = np.asarray(capsule_radii, dtype=float)
+        if self.capsule_radii.shape != (len(self.capsule_names),):
+            raise ValueError("one radius per capsule is required")
+        self._pairs_for: dict[int, tuple[np.ndarray, np.ndarray, tuple[str, ...]]] = {}
+
+    def _pairs(self, S: int):
+        if S not in self._pairs_for:
+            K = len(self.capsule_names)
+            k_idx = np.repeat(np.arange(K), S)
+            s_idx = np.tile(np.arange(S), K)
+            labels = tuple(c if S == 1 else f"{c}@{s}" for c in self.capsule_names for s in range(S))
+            self._pairs_for[S] = (k_idx, s_idx, labels)
+        return self._pairs_for[S]
+
+    def terms(self, ctx: SafetyContext):
+        rs, hands = ctx.robot, ctx.hands
+        k, s, labels = self._pairs(hands.n)
+        pa, pb = rs.cap_pos[k, 0], rs.cap_pos[k, 1]
+        va, vb = rs.cap_vel[k, 0], rs.cap_vel[k, 1]
+        p, pv, pacc = hands.p[s], hands.v[s], hands.a[s]
+        sd = segment_distance_batch(p, pa, pb, self.capsule_radii[k], hands.r[s])
+        v = distance_rate(sd, pv, va, vb)
+        # End-point accelerations at τ = 0: J q̈_0 + J̇ q̇, shape (K, 2, 3).
+        acc0 = rs.cap_jac @ ctx.qdd0 + rs.cap_dJdq
+        ddot0 = distance_accel(sd, p, pa, pb, pv, va, vb, pacc, acc0[k, 0], acc0[k, 1])
+        t = sd.t[:, None, None]
+        J_r = -np.einsum("ni,nij->nj", sd.n, (1.0 - t) * rs.cap_jac[k, 0] + t * rs.cap_jac[k, 1])
+        d = sd.d
+        v_bar = self.boundary.v_bar(d)
+        h = v - v_bar
+        drift = ddot0 - self.boundary.v_bar_prime(d) * v
+        info = {"d": d, "v": v, "v_bar": v_bar, "t": sd.t, "n": sd.n, "J_r": J_r}
+        return h, J_r @ ctx.Minv, drift, labels, info
