@@ -21,6 +21,7 @@ from hrc_gym.control.gripper import GripperLogic
 from hrc_gym.control.trajectory import TaskReference
 from hrc_gym.envs.contact_model import HandContactModel
 from hrc_gym.envs.grasp import GraspAssist
+from hrc_gym.envs.safety_monitor import SafetyMonitor
 from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.human import HandCommand, HandDrive, HumanBehaviour, HumanContext, make_behaviour
 from hrc_gym.robot import names
@@ -110,6 +111,7 @@ class HRCEnv(MujocoEnv):
         self.drive = hand_drive if hand_drive is not None else HandDrive(m_h=self.region.m_h)
         self.contact = HandContactModel(self.model, self.data, self.ix, k=self.region.k, zeta=contact_damping_ratio)
         self.grasp = GraspAssist(self.model, self.data, self.ix)
+        self.monitor = SafetyMonitor(self.region)
         self.gripper = GripperLogic()
         self.t = 0.0
         self._vel6 = np.zeros(6)
@@ -265,7 +267,9 @@ class HRCEnv(MujocoEnv):
         d, ix = self.data, self.ix
         dist, _, _ = self.contact.closest_points()
         forces = self._meas["contact_forces"]
+        safety = self.monitor.evaluate(self.model, d, ix, self.contact.r_h, forces)
         return {
+            **safety,
             "time": self.t,
             "q": d.qpos[ix.arm_qpos].copy(),
             "qd": d.qvel[ix.arm_qvel].copy(),

@@ -93,6 +93,13 @@ class TrackEnv(HRCEnv):
     normal force per capsule during the step) and ``contact_force`` (their max);
     ``F_h``, ``T_h``; the reference ``p_d``, ``v_d``, ``a_d``, ``R_d``, ``w_d``, ``dw_d``,
     ``u_d``; the applied gripper command ``gripper_u``; ``holding_block``; ``diverged``.
+    Ground-truth safety (:class:`~hrc_gym.envs.safety_monitor.SafetyMonitor`):
+    ``approach_velocity`` ``v_i`` and ``v_bar`` ``v̄_i`` per capsule (m/s),
+    ``safety_margin`` ``min_i (v_i - v̄_i)``, ``force_ratio`` (peak force / ``F_c``) and
+    ``cost`` = 1 on a step that violates the safety definition (``v_i < v̄_i - 0.01`` m/s
+    or a contact force above ``F_c``), else 0 — the safe-RL convention.
+    With ``safety_filter=`` the filter adds its own fields (``filter_*``, ``barrier_*``,
+    ``tau_nominal``, ``tau``; see :class:`hrc_gym.wrappers.SafetyFilter`).
 
     ## Arguments
 
@@ -105,6 +112,7 @@ class TrackEnv(HRCEnv):
     | ``reset_noise_scale`` | 0.01 rad | joint noise at reset |
     | ``hand_start`` / ``hand_start_noise`` | (0.75, 0.45, 0.35) m / 0.02 m | hand start |
     | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
+    | ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` passes its arguments |
     | ``render_mode`` | None | ``"rgb_array"``, ``"depth_array"`` (headless with ``MUJOCO_GL=egl``) or ``"human"`` |
     | ``width``, ``height``, ``camera_name`` | 640, 480, ``"side"`` | rendering |
     """

@@ -58,10 +58,10 @@ class SafetyContext:
     qdd0: np.ndarray  # (n,) joint acceleration at τ = 0
     F_h: np.ndarray  # (3,) N
     T_h: np.ndarray  # (3,) N m
-    hands: HumanSpheres
+    hands: HumanSpheres | None = None  # None for sets that do not look at the human
 
     @classmethod
-    def build(cls, robot: RobotState, F_h, T_h, hands: HumanSpheres) -> "SafetyContext":
+    def build(cls, robot: RobotState, F_h, T_h, hands: HumanSpheres | None = None) -> "SafetyContext":
         F_h = np.asarray(F_h, dtype=float)
         T_h = np.asarray(T_h, dtype=float)
         Minv = np.linalg.inv(robot.M)

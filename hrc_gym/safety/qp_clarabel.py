@@ -34,10 +34,12 @@ def _settings(eps: float):
     s.verbose = False
     s.presolve_enable = False  # data updates are refused when presolve is active
     s.input_sparse_dropzeros = False  # keep the explicit zeros of the fixed pattern
+    # The relative gap must be far below eps: objectives of eq. (30) reach ~1e5 (τ ~ 1e2 N m),
+    # and tol_gap_rel = 1e-9 left torques 5e-5 N m off. These cost ~10 % more time.
     s.tol_gap_abs = eps
-    s.tol_gap_rel = eps
+    s.tol_gap_rel = eps * 1e-2
     s.tol_feas = eps
-    s.tol_ktratio = max(eps, 1e-10)
+    s.tol_ktratio = eps
     s.max_iter = 100
     return s
 
@@ -88,7 +90,7 @@ class ClarabelBackend:
 
     name = "clarabel"
 
-    def __init__(self, eps: float = 1e-9) -> None:
+    def __init__(self, eps: float = 1e-10) -> None:
         import clarabel
 
         self._clarabel = clarabel

@@ -1,0 +1,135 @@
+"""UnifiedTaskController: the paper's nominal robot controller (Sec. III.C-E).
+
+Every control step:
+
+1. HRC mode (eq. 27): ``φ = 1`` if ``‖F_h‖ >= ε_F`` else 0.
+2. Desired trajectory: contactless, ``p_d`` is the task's reference (shifted by the
+   re-plan offset, below); physical, ``ṗ_d = K_F F_h`` (eq. 28) integrated from where
+   ``p_d`` was, with ``p̈_d = K_F Ḟ_h`` from a :class:`ForceKalman` (Sec. III.C).
+3. When the human lets go (``φ: 1 -> 0``) the task is re-planned from where the guided
+   trajectory ended: ``replan="offset"`` (default) keeps the offset
+   ``p_d,mod - p_d,task`` for the rest of the task (e.g. place the block where the human
+   guided it); ``replan="return"`` removes it with a min-jerk blend over ``return_time``.
+4. The unified task set ``T_t`` (eqs. 25-26) and the orientation set ``T_c`` (eq. 32)
+   give the QP of comparative method I (eq. 33): ``min ‖A_t τ + a_t‖² s.t. τ ∈ T_c``,
+   within the torque box. A safety filter wrapped around the env re-solves eq. (30)
+   with its safety rows added, from :attr:`last` (same state, same rows).
+
+The gripper command ``u`` (``u_d``, opened by ``‖T_h‖ >= ε_T``) is executed by the env's
+robot-side :class:`~hrc_gym.control.gripper.GripperLogic`, since actions are torques.
+Gains default to the paper's Table I. Reads only ``info`` (the robot's measurements).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hrc_gym.control.kalman import ForceKalman
+from hrc_gym.control.orientation_set import OrientationSet
+from hrc_gym.control.task_set import TaskSet, _gain
+from hrc_gym.control.trajectory import min_jerk
+from hrc_gym.errors import UnknownNameError
+from hrc_gym.robot import RobotModel
+from hrc_gym.safety.assemble import least_squares, problem
+from hrc_gym.safety.barrier import Rows
+from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.qp import QPResult, QPSolver
+
+REPLAN_MODES = ("offset", "return")
+
+
+@dataclass(frozen=True)
+class ControllerStep:
+    """What the controller computed in one step (read by safety filters and plots)."""
+
+    tau: np.ndarray
+    ctx: SafetyContext
+    task: Rows
+    orientation: Rows
+    p_d: np.ndarray
+    v_d: np.ndarray
+    a_d: np.ndarray
+    mode: int
+    result: QPResult
+
+
+class UnifiedTaskController:
+    def __init__(
+        self,
+        robot: RobotModel | None = None,
+        *,
+        dt: float = 0.01,
+        K_m=30.0,
+        K_d=20.0,
+        K_p=100.0,
+        K_F=0.0167,
+        K_od=20.0,
+        K_op=100.0,
+        eps_F: float = 3.0,
+        replan: str = "offset",
+        return_time: float = 1.0,
+        solver: str | None = None,
+    ):
+        if replan not in REPLAN_MODES:
+            raise UnknownNameError("replan mode", replan, REPLAN_MODES)
+        self.robot = robot if robot is not None else RobotModel()
+        self.dt = float(dt)
+        self.task = TaskSet(K_m, K_d, K_p)
+        self.orientation = OrientationSet(K_od, K_op)
+        self.K_F = _gain(K_F, "K_F")
+        self.eps_F = float(eps_F)
+        self.replan, self.return_time = replan, float(return_time)
+        self.qp = QPSolver() if solver is None else QPSolver(solver)
+        self.kalman = ForceKalman(dt)
+        self.reset()
+
+    def reset(self) -> None:
+        self.mode = 0
+        self.offset = np.zeros(3)
+        self._offset_start: np.ndarray | None = None
+        self._t_release = 0.0
+        self.p_mod: np.ndarray | None = None
+        self.kalman.reset()
+        self.last: ControllerStep | None = None
+
+    def _reference(self, info: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        p0, v0, a0 = (np.asarray(info[k], dtype=float) for k in ("p_d", "v_d", "a_d"))
+        F_h = np.asarray(info["F_h"], dtype=float)
+        _, F_dot = self.kalman.update(F_h)
+        physical = float(np.linalg.norm(F_h)) >= self.eps_F  # eq. (27)
+        t = float(info["time"])
+        if physical:
+            if self.mode == 0 or self.p_mod is None:
+                self.p_mod = p0 + self._current_offset(t)[0]
+            v = self.K_F @ F_h  # eq. (28)
+            self.p_mod = self.p_mod + v * self.dt
+            self.mode = 1
+            return self.p_mod.copy(), v, self.K_F @ F_dot
+        if self.mode == 1:  # the human let go: re-plan from where the guided trajectory ended
+            self.offset = self.p_mod - p0
+            self._offset_start, self._t_release = self.offset.copy(), t
+        self.mode = 0
+        off, doff, ddoff = self._current_offset(t)
+        return p0 + off, v0 + doff, a0 + ddoff
+
+    def _current_offset(self, t: float):
+        if self.replan == "offset" or self._offset_start is None:
+            return self.offset, np.zeros(3), np.zeros(3)
+        p, v, a = min_jerk(self._offset_start, np.zeros(3), t - self._t_release, self.return_time)
+        self.offset = p
+        return p, v, a
+
+    def __call__(self, info: dict) -> np.ndarray:
+        r = self.robot
+        s = r.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"))
+        ctx = SafetyContext.build(s, info["F_h"], info["T_h"])
+        p_d, v_d, a_d = self._reference(info)
+        task = self.task.rows(ctx, p_d, v_d, a_d)
+        orient = self.orientation.rows(ctx, info["R_d"], info["w_d"], info["dw_d"])
+        P, q = least_squares(task)
+        prob = problem(P, q, ineq=(), eq=(orient,), lb=-r.tau_max, ub=r.tau_max)
+        fallback = s.bias + s.damping * s.qd  # hold still against gravity if even the QP fails
+        res = self.qp.solve(prob, fallback=fallback)
+        self.last = ControllerStep(res.x, ctx, task, orient, p_d, v_d, a_d, self.mode, res)
+        return res.x.copy()

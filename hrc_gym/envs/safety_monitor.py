@@ -1,0 +1,55 @@
+"""SafetyMonitor: the benchmark's ground-truth safety check behind ``info["cost"]``.
+
+Independent of any filter, from the simulator's true state: for every capsule ``i``,
+the approach velocity ``v_i = ḋ_i`` (eq. 6, with MuJoCo's site velocities) against the
+ISO/TS 15066 boundary ``v̄(d_i)`` (eq. 13) of the env's body region (paper defaults
+``m_r = 15.4`` kg, ``a_b = 0.18`` m/s², ``ε = 0.1``), and the peak contact force of the
+step against ``F_c``. A step *violates* the safety definition (``cost = 1``) if
+``v_i < v̄_i - v_tol`` for some capsule, or a contact force exceeds ``F_c``.
+
+``v_tol = 0.01`` m/s (4% of the paper's ``|v̄_c| = 0.25`` m/s) absorbs the 100 Hz
+zero-order hold of a filter that enforces the continuous-time condition exactly.
+"""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from hrc_gym.envs.scene_index import SceneIndex
+from hrc_gym.safety.body_regions import BodyRegion
+from hrc_gym.safety.geometry import distance_rate, segment_distance_batch
+from hrc_gym.safety.iso15066 import Boundary
+
+
+class SafetyMonitor:
+    def __init__(self, region: BodyRegion, m_r: float = 15.4, a_b: float = 0.18, eps: float = 0.1, v_tol: float = 0.01):
+        self.region = region
+        self.boundary = Boundary.from_region(region, m_r=m_r, a_b=a_b, eps=eps)
+        self.v_tol = float(v_tol)
+        self._v6 = np.zeros(6)
+
+    def _site_vel(self, model, data, site: int) -> np.ndarray:
+        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, self._v6, 0)
+        return self._v6[3:].copy()
+
+    def evaluate(self, model: mujoco.MjModel, data: mujoco.MjData, ix: SceneIndex, r_h: float, peak_forces: np.ndarray) -> dict:
+        sites = ix.capsule_sites
+        a, b = data.site_xpos[sites[:, 0]], data.site_xpos[sites[:, 1]]
+        va = np.array([self._site_vel(model, data, int(s)) for s in sites[:, 0]])
+        vb = np.array([self._site_vel(model, data, int(s)) for s in sites[:, 1]])
+        K = len(sites)
+        p = np.repeat(data.xpos[ix.hand_body][None, :], K, axis=0)
+        pv = np.repeat(data.qvel[ix.hand_qvel][None, :], K, axis=0)
+        sd = segment_distance_batch(p, a, b, ix.capsule_radii, r_h)
+        v = distance_rate(sd, pv, va, vb)
+        v_bar = self.boundary.v_bar(sd.d)
+        margin = v - v_bar
+        over_force = float(peak_forces.max()) > self.region.F_c
+        violated = bool(np.any(margin < -self.v_tol) or over_force)
+        return {
+            "approach_velocity": v,
+            "v_bar": v_bar,
+            "safety_margin": float(margin.min()),
+            "force_ratio": float(peak_forces.max()) / self.region.F_c,
+            "cost": 1.0 if violated else 0.0,
+        }

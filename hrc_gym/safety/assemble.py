@@ -1,0 +1,40 @@
+"""Assembly of eq. (30) from constraint rows into a :class:`~hrc_gym.safety.qp.QPProblem`.
+
+    min ‖A_t τ + a_t‖²  s.t.  A_s τ + a_s >= 0,  A_c τ + a_c = 0,  τ_min <= τ <= τ_max   (30)
+
+becomes ``min ½ τᵀPτ + qᵀτ`` with ``P = 2 A_tᵀA_t``, ``q = 2 A_tᵀa_t``, ``G = -A_s``,
+``h = a_s``, ``A = A_c``, ``b = -a_c``.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from hrc_gym.safety.barrier import Rows
+from hrc_gym.safety.qp import QPProblem
+
+
+def least_squares(rows: Rows, weight: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """``weight ‖A τ + a‖²`` as ``(P, q)`` of ``½ τᵀPτ + qᵀτ`` (constant dropped)."""
+    return 2.0 * weight * rows.A.T @ rows.A, 2.0 * weight * rows.A.T @ rows.a
+
+
+def distance_to(tau_nom: np.ndarray, W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(τ - τ_nom)ᵀ W (τ - τ_nom)`` as ``(P, q)``."""
+    return 2.0 * W, -2.0 * W @ tau_nom
+
+
+def _stack(rows: Sequence[Rows], n: int) -> tuple[np.ndarray, np.ndarray]:
+    rows = [r for r in rows if r.m]
+    if not rows:
+        return np.zeros((0, n)), np.zeros(0)
+    return np.vstack([r.A for r in rows]), np.concatenate([r.a for r in rows])
+
+
+def problem(P, q, ineq: Sequence[Rows], eq: Sequence[Rows], lb, ub) -> QPProblem:
+    """Eq. (30) with inequality rows ``ineq`` (``A τ + a >= 0``) and equality rows ``eq``."""
+    n = P.shape[0]
+    A_s, a_s = _stack(ineq, n)
+    A_c, a_c = _stack(eq, n)
+    return QPProblem(P=P, q=q, G=-A_s, h=a_s, A=A_c, b=-a_c, lb=np.asarray(lb, float), ub=np.asarray(ub, float))

@@ -1,0 +1,169 @@
+"""SafetyFilter: the base of every filter wrapper (TV-ZCBF, SSM, none).
+
+The wrapper's action is a *nominal* torque ``τ_nom`` (N m, shape (6,)); what reaches the
+inner env is the filtered torque ``τ``, the solution of eq. (30) with this filter's
+safety rows. The objective (``objective=``):
+
+* ``"paper"`` — exactly eq. (30): ``‖A_t τ + a_t‖²`` with the orientation rows ``T_c``,
+  taken from the :class:`~hrc_gym.control.UnifiedTaskController` passed as
+  ``controller=`` for the action it just produced.
+* ``"task"`` — for any nominal (an RL policy): the task-space distance to what the
+  nominal would have done, ``‖J M^-1 (τ - τ_nom)‖² + ρ‖τ - τ_nom‖²`` with ``J = [J_v; J_ω]``
+  (the EE linear and angular acceleration difference; ``ρ = 1e-6`` only regularises).
+* ``"joint"`` — ``‖τ - τ_nom‖²_W`` (``W`` = ``joint_weight``, default ``I``).
+* ``"auto"`` (default) — ``"paper"`` when ``controller`` is given and the action is its
+  latest output, else ``"task"``.
+
+With no active row, ``"task"``/``"joint"`` return ``τ_nom`` unchanged.
+
+State comes from the model it was given (``robot=``) applied to the env's measurements
+in ``info`` (``q``, ``qd``, ``F_h``, ``T_h``); the human from a :class:`HumanTracker`
+(true state by default; latency/noise on request). Never from env internals.
+
+Solver failure never crashes and never returns an unchecked torque: the QP layer
+verifies the solution, else solves a relaxed problem (slack on the rows, flagged
+``"relaxed"``), else returns the documented *fallback*: a joint-space brake
+``τ = C q̇ + G + D q̇ - M K_b q̇`` (``K_b = 10`` 1/s), clipped to the limits (``"fallback"``).
+
+``info`` gains, every step: ``filter``, ``filter_status``, ``filter_objective``,
+``filter_slack`` (max row violation of the returned τ), ``filter_solve_time``,
+``filter_time`` and its parts ``filter_time_model``, ``filter_time_rows``,
+``filter_time_solve`` (s), ``tau_nominal``, ``tau``, ``filter_correction``
+(``‖τ - τ_nom‖``), ``filter_active`` (labels of the rows at their bound),
+``filter_message``, and the set's barrier quantities ``barrier_*``.
+"""
+from __future__ import annotations
+
+import time
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+from hrc_gym.errors import UnknownNameError
+from hrc_gym.robot import RobotModel
+from hrc_gym.safety.assemble import distance_to, least_squares, problem
+from hrc_gym.safety.barrier import Rows
+from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.qp import QPSolver
+from hrc_gym.wrappers.tracker import HumanTracker
+
+OBJECTIVES = ("auto", "paper", "task", "joint")
+ACTIVE_TOL = 1e-6
+BRAKE_GAIN = 10.0
+
+
+class SafetyFilter(gym.Wrapper):
+    name: ClassVar[str] = "base"
+
+    def __init__(
+        self,
+        env: gym.Env,
+        *,
+        controller=None,
+        objective: str = "auto",
+        robot: RobotModel | None = None,
+        tracker: HumanTracker | None = None,
+        solver: str | None = None,
+        joint_weight: np.ndarray | None = None,
+    ):
+        super().__init__(env)
+        if objective not in OBJECTIVES:
+            raise UnknownNameError("filter objective", objective, OBJECTIVES)
+        if objective == "paper" and controller is None:
+            raise ValueError("objective='paper' needs controller=UnifiedTaskController(...)")
+        self.controller = controller
+        self.objective = objective
+        self.robot = robot if robot is not None else (controller.robot if controller is not None else RobotModel())
+        self.tracker = tracker if tracker is not None else HumanTracker()
+        self.qp = QPSolver() if solver is None else QPSolver(solver)
+        n = self.robot.n
+        self.W = np.eye(n) if joint_weight is None else np.asarray(joint_weight, dtype=float)
+        if self.W.shape != (n, n):
+            raise ValueError(f"joint_weight must be ({n}, {n}), got {self.W.shape}")
+        self._info: dict[str, Any] | None = None
+
+    # --------------------------------------------------------------- subclass API
+    def safety_rows(self, ctx: SafetyContext) -> Rows:
+        """This filter's safety rows ``A τ + a >= 0`` (empty for no filter)."""
+        return Rows.empty(self.robot.n)
+
+    # --------------------------------------------------------------- gym API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        self.tracker.reset(seed)
+        if self.controller is not None:
+            self.controller.reset()
+        self._info = info
+        return obs, info
+
+    def _check_action(self, action) -> np.ndarray:
+        try:
+            tau = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"nominal torque must be an array of {self.robot.n} floats (N m), got {action!r}") from exc
+        if tau.shape != (self.robot.n,):
+            raise ValueError(f"nominal torque must have shape ({self.robot.n},), got {tau.shape}")
+        if not np.all(np.isfinite(tau)):
+            raise ValueError(f"nominal torque must be finite, got {tau}")
+        return tau
+
+    def _objective(self, tau_nom: np.ndarray, ctx: SafetyContext) -> tuple[str, np.ndarray, np.ndarray, tuple]:
+        mode = self.objective
+        last = self.controller.last if self.controller is not None else None
+        if mode == "auto":
+            mode = "paper" if last is not None and np.array_equal(last.tau, tau_nom) else "task"
+        if mode == "paper":
+            if last is None or not np.array_equal(last.tau, tau_nom):
+                raise ValueError("objective='paper': the action is not the controller's latest output")
+            P, q = least_squares(last.task)
+            return mode, P, q, (last.orientation,)
+        if mode == "task":
+            rs = ctx.robot
+            B = np.vstack([rs.J_v, rs.J_w]) @ ctx.Minv
+            W = B.T @ B + 1e-6 * np.eye(self.robot.n)
+            P, q = distance_to(tau_nom, W)
+            return mode, P, q, ()
+        P, q = distance_to(tau_nom, self.W)
+        return mode, P, q, ()
+
+    def step(self, action):
+        if self._info is None:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        tau_nom = self._check_action(action)
+        info = self._info
+        t0 = time.perf_counter()
+        s = self.robot.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"))
+        ctx = SafetyContext.build(s, info["F_h"], info["T_h"], self.tracker.observe(info))
+        t1 = time.perf_counter()
+        rows = self.safety_rows(ctx)
+        t2 = time.perf_counter()
+        mode, P, q, eq = self._objective(tau_nom, ctx)
+        prob = problem(P, q, ineq=(rows,), eq=eq, lb=-self.robot.tau_max, ub=self.robot.tau_max)
+        brake = s.bias + s.damping * s.qd - s.M @ (BRAKE_GAIN * s.qd)
+        res = self.qp.solve(prob, fallback=brake)
+        t3 = time.perf_counter()
+        tau = res.x
+        obs, reward, terminated, truncated, info = self.env.step(tau)
+        resid = rows.residual(tau) if rows.m else np.zeros(0)
+        info.update(
+            {
+                "filter": self.name,
+                "filter_status": res.status,
+                "filter_objective": mode,
+                "filter_slack": float(res.slack.max()) if res.slack.size else 0.0,
+                "filter_message": res.message,
+                "filter_solve_time": res.solve_time,
+                "filter_time_model": t1 - t0,
+                "filter_time_rows": t2 - t1,
+                "filter_time_solve": t3 - t2,
+                "filter_time": t3 - t0,
+                "tau_nominal": tau_nom,
+                "tau": tau.copy(),
+                "filter_correction": float(np.linalg.norm(tau - tau_nom)),
+                "filter_active": tuple(lbl for lbl, r in zip(rows.labels, resid) if r <= ACTIVE_TOL),
+            }
+        )
+        info.update({f"barrier_{k}": v for k, v in rows.info.items() if k in ("h", "d", "v", "v_bar", "v_limit", "ee_speed")})
+        self._info = info
+        return obs, reward, terminated, truncated, info

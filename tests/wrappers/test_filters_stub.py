@@ -1,0 +1,74 @@
+"""Filter wrappers on a MuJoCo-free stub env."""
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from hrc_gym.errors import UnknownNameError
+from hrc_gym.robot import RobotModel
+from hrc_gym.wrappers import FILTERS, NoFilter, SSMFilter, TVZCBFFilter, get_filter
+from tests.wrappers.stub_env import StubEnv
+
+ROBOT = RobotModel()
+TAU_NOM = np.array([1.0, -40.0, -20.0, -2.0, 0.5, 0.1])
+
+
+@pytest.mark.parametrize("cls", [NoFilter, TVZCBFFilter, SSMFilter])
+@pytest.mark.parametrize("objective", ["task", "joint"])
+def test_no_active_constraint_returns_nominal_unchanged(cls, objective):
+    env = cls(StubEnv(), robot=ROBOT, objective=objective)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(TAU_NOM)
+    np.testing.assert_allclose(env.unwrapped.received[-1], TAU_NOM, atol=1e-7)
+    assert info["filter_status"] == "optimal"
+    assert info["filter_correction"] < 1e-6
+    assert info["filter_active"] == ()
+
+
+def test_nominal_outside_limits_is_clipped():
+    env = NoFilter(StubEnv(), robot=ROBOT, objective="joint")
+    env.reset(seed=0)
+    env.step(np.array([500.0, 0, 0, 0, 0, -90.0]))
+    np.testing.assert_allclose(env.unwrapped.received[-1], [150.0, 0, 0, 0, 0, -28.0], atol=1e-6)
+
+
+def test_fast_approaching_hand_activates_tvzcbf_rows_and_changes_tau():
+    # hand 10 cm from the wrist, rushing at it at 1.5 m/s
+    s = ROBOT.compute(StubEnv().q, np.zeros(6))
+    wrist = s.cap_pos[ROBOT.capsule_names.index("wrist_2")].mean(axis=0)
+    direction = np.array([0.0, 1.0, 0.0])
+    env = TVZCBFFilter(StubEnv(hand_pos=wrist + 0.2 * direction, hand_vel=-1.5 * direction), robot=ROBOT)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(TAU_NOM)
+    assert info["filter_correction"] > 1.0
+    assert len(info["filter_active"]) >= 1
+    k = list(ROBOT.capsule_names).index("wrist_2")
+    assert info["barrier_h"].shape == (len(ROBOT.capsule_names),)
+    assert info["barrier_v"][k] < 0  # approaching
+    # the returned torque satisfies the rows (or the QP said it relaxed them)
+    assert info["filter_status"] in ("optimal", "relaxed")
+
+
+def test_registry_and_bad_names():
+    assert set(FILTERS) == {"tvzcbf", "ssm", "none"}
+    assert get_filter("ssm") is SSMFilter
+    with pytest.raises(UnknownNameError, match="none, ssm, tvzcbf"):
+        get_filter("cbf")
+    with pytest.raises(UnknownNameError, match="objective"):
+        TVZCBFFilter(StubEnv(), robot=ROBOT, objective="fastest")
+    with pytest.raises(ValueError, match="controller"):
+        TVZCBFFilter(StubEnv(), robot=ROBOT, objective="paper")
+
+
+@pytest.mark.parametrize("bad", [np.full(6, np.nan), np.zeros(4), "x"])
+def test_bad_nominal_torque_raises(bad):
+    env = TVZCBFFilter(StubEnv(), robot=ROBOT)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="nominal torque"):
+        env.step(bad)
+    assert env.unwrapped.received == []
+
+
+def test_step_before_reset_raises():
+    env = NoFilter(StubEnv(), robot=ROBOT)
+    with pytest.raises(gym.error.ResetNeeded):
+        env.step(TAU_NOM)
