@@ -65,11 +65,11 @@ def synthetic_problems(count: int, seed: int = 0) -> list[QPProblem]:
 
 
 def bench(problems: list[QPProblem], solvers: list[str], warmup: int = 20) -> dict:
-    ref_solver = QPSolver("clarabel")
+    ref_solver = QPSolver("clarabel", shortcut=False)
     ref = [ref_solver.solve(pb, np.zeros(pb.n)) for pb in problems]
     rows = {}
     for name in solvers:
-        sv = QPSolver(name)
+        sv = QPSolver(name, shortcut=False)
         for pb in problems[:warmup]:
             sv.solve(pb, np.zeros(pb.n))
         times, diffs, statuses, same = [], [], {}, True

@@ -23,6 +23,7 @@ import pinocchio as pin
 
 from hrc_gym.assets import asset_path
 from hrc_gym.robot import names
+from hrc_gym.robot.point_kernel import empty_outputs, point_kinematics
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -91,9 +92,23 @@ class RobotModel:
         self.q_max = np.array([mj.joint(j).range[1] for j in names.ARM_JOINTS])
         self.damping = np.array(self.model.damping[: self.n])
         self._ee_fid = self.model.getFrameId(names.EE_SITE)
-        self._cap_fids = tuple(
-            tuple(self.model.getFrameId(s) for s in names.capsule_sites(c)) for c in self.capsule_names
-        )
+        # Every point the safety layer needs (TCP first, then the capsule ends) as
+        # (parent joint, local position); the arm is a serial chain, so the Jacobian of a
+        # point on joint j's body uses columns 0..j-1.
+        fids = [self._ee_fid] + [
+            self.model.getFrameId(s) for c in self.capsule_names for s in names.capsule_sites(c)
+        ]
+        frames = [self.model.frames[f] for f in fids]
+        self._pt_joint = np.array([f.parentJoint for f in frames])
+        if self._pt_joint.max() > self.n:
+            raise ValueError("capsule and TCP sites must sit on arm bodies")
+        self._pt_local = np.ascontiguousarray([f.placement.translation for f in frames], dtype=float)
+        self._ee_local_rot = np.array(frames[0].placement.rotation)
+        self._pt_mask = (np.arange(self.n)[None, :] < self._pt_joint[:, None]).astype(float)[:, None, :]
+        self._joints_used = sorted(set(int(j) for j in self._pt_joint))
+        self._pt_slot = np.array([self._joints_used.index(int(j)) for j in self._pt_joint], dtype=np.int64)
+        self._pt_joint = self._pt_joint.astype(np.int64)
+        self._tril = np.tril_indices(self.n, -1)
         self._zero_a = np.zeros(self.model.nv)
 
     @property
@@ -101,66 +116,61 @@ class RobotModel:
         return len(self.capsule_names)
 
     def _full(self, q, qd, q_extra, qd_extra) -> tuple[np.ndarray, np.ndarray]:
-        q = np.asarray(q, dtype=float)
-        qd = np.asarray(qd, dtype=float)
-        if q.shape != (self.n,) or qd.shape != (self.n,):
-            raise ValueError(f"q and qd must have shape ({self.n},), got {q.shape} and {qd.shape}")
-        qe = np.zeros(self.n_extra) if q_extra is None else np.asarray(q_extra, dtype=float)
-        vde = np.zeros(self.n_extra) if qd_extra is None else np.asarray(qd_extra, dtype=float)
-        return np.concatenate([q, qe]), np.concatenate([qd, vde])
+        """Full-model configuration (arm, then extra joints; 0 if not given), fresh arrays."""
+        n = self.n
+        if np.shape(q) != (n,) or np.shape(qd) != (n,):
+            raise ValueError(f"q and qd must have shape ({n},), got {np.shape(q)} and {np.shape(qd)}")
+        qf = np.zeros(self.model.nq)
+        vf = np.zeros(self.model.nv)
+        qf[:n] = q
+        vf[:n] = qd
+        if q_extra is not None:
+            qf[n:] = q_extra
+        if qd_extra is not None:
+            vf[n:] = qd_extra
+        return qf, vf
 
     def compute(self, q, qd, q_extra=None, qd_extra=None) -> RobotState:
-        """Evaluate every quantity at ``(q, q̇)`` (arm) and the finger state (default 0)."""
+        """Evaluate every quantity at ``(q, q̇)`` (arm) and the finger state (default 0).
+
+        Two Pinocchio passes (``computeAllTerms``: M, C q̇ + G, world joint Jacobians;
+        ``computeJointJacobiansTimeVariation``: their derivative), then every point at
+        once in the compiled :func:`~hrc_gym.robot.point_kernel.point_kinematics`.
+        """
         model, data = self.model, self.data
         qf, vf = self._full(q, qd, q_extra, qd_extra)
         n = self.n
-        pin.computeAllTerms(model, data, qf, vf)  # M (upper), nle, joint Jacobians, kinematics
-        M = np.triu(data.M[:n, :n])
-        M = M + np.triu(M, 1).T
+        pin.computeAllTerms(model, data, qf, vf)  # M (upper), nle, data.J (WORLD), kinematics
+        M = np.array(data.M[:n, :n])
+        M[self._tril] = M.T[self._tril]
         bias = np.array(data.nle[:n])
-        # Second pass: accelerations at q̈ = 0 give the J̇ q̇ drift terms.
-        pin.forwardKinematics(model, data, qf, vf, self._zero_a)
-        pin.updateFramePlacements(model, data)
-
-        def frame(fid):
-            J = pin.getFrameJacobian(model, data, int(fid), _LWA)[:, :n]
-            acc = pin.getFrameClassicalAcceleration(model, data, int(fid), _LWA)
-            vel = pin.getFrameVelocity(model, data, int(fid), _LWA)
-            return J, acc, vel
-
-        J, acc, vel = frame(self._ee_fid)
-        ee = data.oMf[self._ee_fid]
+        dJ = pin.computeJointJacobiansTimeVariation(model, data, qf, vf)
+        placements = [data.oMi[j] for j in self._joints_used]
+        o = np.array([X.translation for X in placements])
+        R_j = np.array([X.rotation for X in placements])
+        p, Jp, vel, omega, acc, dJa_q = empty_outputs(len(self._pt_joint), n)
+        qd_arm = np.ascontiguousarray(vf[:n])
+        point_kinematics(np.asarray(data.J), np.asarray(dJ), o, R_j, self._pt_slot, self._pt_local, self._pt_joint, qd_arm, p, Jp, vel, omega, acc, dJa_q)
+        R_ee = R_j[self._pt_slot[0]]
         K = self.n_capsules
-        cap_pos = np.empty((K, 2, 3))
-        cap_vel = np.empty((K, 2, 3))
-        cap_jac = np.empty((K, 2, 3, n))
-        cap_dJdq = np.empty((K, 2, 3))
-        for k in range(K):
-            for e in range(2):
-                fid = self._cap_fids[k][e]
-                Jk, ak, vk = frame(fid)
-                cap_pos[k, e] = data.oMf[fid].translation
-                cap_jac[k, e] = Jk[:3]
-                cap_dJdq[k, e] = ak.linear
-                cap_vel[k, e] = vk.linear
         return RobotState(
             q=qf[:n].copy(),
-            qd=vf[:n].copy(),
+            qd=qd_arm.copy(),
             M=M,
             bias=bias,
             damping=self.damping.copy(),
-            ee_pos=np.array(ee.translation),
-            ee_rot=np.array(ee.rotation),
-            ee_vel=np.array(vel.linear),
-            ee_omega=np.array(vel.angular),
-            J_v=np.array(J[:3]),
-            J_w=np.array(J[3:]),
-            ee_dJdq_v=np.array(acc.linear),
-            ee_dJdq_w=np.array(acc.angular),
-            cap_pos=cap_pos,
-            cap_vel=cap_vel,
-            cap_jac=cap_jac,
-            cap_dJdq=cap_dJdq,
+            ee_pos=p[0],
+            ee_rot=R_ee @ self._ee_local_rot,
+            ee_vel=vel[0],
+            ee_omega=omega[0],
+            J_v=Jp[0],
+            J_w=data.J[3:, :n] * self._pt_mask[0],
+            ee_dJdq_v=acc[0],
+            ee_dJdq_w=dJa_q[0],
+            cap_pos=p[1:].reshape(K, 2, 3),
+            cap_vel=vel[1:].reshape(K, 2, 3),
+            cap_jac=Jp[1:].reshape(K, 2, 3, n),
+            cap_dJdq=acc[1:].reshape(K, 2, 3),
         )
 
     def gravity(self, q, q_extra=None) -> np.ndarray:

@@ -16,7 +16,9 @@ expression in the interior and at the clamped ends), and
 
 (derivation in ``/work/shared/seed/NOTES.md``; it uses ``r.e = 0`` in the interior).
 
-Every function accepts either single points (shape ``(3,)``) or batches of
+The formulas are evaluated by the compiled kernel :mod:`hrc_gym.safety.kernels`
+(one implementation; this module is its documented interface). Every function
+accepts either single points (shape ``(3,)``) or batches of
 ``N`` independent (sphere, capsule) pairs (shape ``(N, 3)``; radii scalar or
 ``(N,)``). :func:`segment_distance` returns Python floats for single points,
 :func:`segment_distance_batch` always returns arrays.
@@ -38,6 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hrc_gym.safety.kernels import pair_kinematics
+
 __all__ = [
     "SegmentDistance",
     "segment_distance",
@@ -45,11 +49,8 @@ __all__ = [
     "t_dot",
     "distance_rate",
     "distance_accel",
+    "segment_kinematics",
 ]
-
-_SEG_EPS2 = 1e-18  # |e|^2 below this: a == b (|e| < 1e-9 m)
-_RHO_EPS = 1e-12  # rho below this: the hand centre lies on the segment
-
 
 def _dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.sum(x * y, axis=-1)
@@ -87,39 +88,44 @@ class SegmentDistance:
         return -np.asarray(self.t)[..., None] * self.n
 
 
-def _fallback_normal(e: np.ndarray) -> np.ndarray:
-    """Deterministic unit normal perpendicular to ``e`` (``+z`` if ``e`` ~ 0)."""
-    k = np.argmin(np.abs(e), axis=-1)
-    u = np.zeros_like(e)
-    np.put_along_axis(u, k[..., None], 1.0, axis=-1)
-    c = np.cross(e, u)
-    cn = np.linalg.norm(c, axis=-1, keepdims=True)
-    z = np.zeros_like(e)
-    z[..., 2] = 1.0
-    ok = cn > 1e-300
-    return np.where(ok, c / np.where(ok, cn, 1.0), z)
+def _arr(x, N: int | None = None) -> np.ndarray:
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    return x.reshape(1, 3) if x.ndim == 1 else x
+
+
+def _radii(r, N: int) -> np.ndarray:
+    r = np.asarray(r, dtype=np.float64)
+    return np.ascontiguousarray(np.broadcast_to(r, (N,)))
+
+
+def _ready(xs, N: int) -> bool:
+    return all(
+        type(x) is np.ndarray and x.shape == (N, 3) and x.dtype == np.float64 and x.flags.c_contiguous for x in xs
+    )
+
+
+def _kin(p, a, b, p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot, r_r, r_h):
+    if type(p) is np.ndarray and p.ndim == 2:
+        N = p.shape[0]
+        vecs = (p, a, b, p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot)
+        if _ready(vecs, N) and type(r_r) is np.ndarray and r_r.shape == (N,) and type(r_h) is np.ndarray and r_h.shape == (N,):
+            return pair_kinematics(p, p_dot, p_ddot, a, a_dot, a_ddot, b, b_dot, b_ddot, r_r, r_h)  # hot path
+    P, A, B = _arr(p), _arr(a), _arr(b)
+    N = max(P.shape[0], A.shape[0], B.shape[0])
+    P, A, B = (np.ascontiguousarray(np.broadcast_to(x, (N, 3))) for x in (P, A, B))
+    rest = [np.ascontiguousarray(np.broadcast_to(_arr(x), (N, 3))) for x in (p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot)]
+    Pd, Ad, Bd, Pdd, Add, Bdd = rest
+    return pair_kinematics(P, Pd, Pdd, A, Ad, Add, B, Bd, Bdd, _radii(r_r, N), _radii(r_h, N))
+
+
+_Z = np.zeros((1, 3))
 
 
 def _closest(p, a, b, r_r, r_h):
-    p = np.asarray(p, dtype=float)
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    e = b - a
-    w = p - a
-    ee = _dot(e, e)
-    degenerate = ee < _SEG_EPS2
-    t_raw = _dot(w, e) / np.where(degenerate, 1.0, ee)
-    t_raw = np.where(degenerate, 0.0, t_raw)
-    t = np.clip(t_raw, 0.0, 1.0)
-    clamped = degenerate | (t_raw <= 0.0) | (t_raw >= 1.0)
-    r = w - t[..., None] * e
-    rho = np.linalg.norm(r, axis=-1)
-    small = rho < _RHO_EPS
-    if np.any(small):
-        n = np.where(small[..., None], _fallback_normal(e), r / np.where(small, 1.0, rho)[..., None])
-    else:
-        n = r / rho[..., None]
-    d = rho - np.asarray(r_r, dtype=float) - np.asarray(r_h, dtype=float)
+    single = np.ndim(p) == 1 and np.ndim(a) == 1 and np.ndim(b) == 1
+    t, rho, n, d, clamped, _, _, _ = _kin(p, a, b, _Z, _Z, _Z, _Z, _Z, _Z, r_r, r_h)
+    if single:
+        return t[0], rho[0], n[0], d[0], clamped[0]
     return t, rho, n, d, clamped
 
 
@@ -141,20 +147,25 @@ def segment_distance_batch(p, a, b, r_r, r_h) -> SegmentDistance:
     return SegmentDistance(t, rho, n, d, clamped)
 
 
+def segment_kinematics(p, a, b, p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot, r_r, r_h):
+    """Everything at once for ``N`` pairs (the filter's hot path): returns
+    ``(SegmentDistance, v, d_ddot)`` with ``v`` of eq. (6) and ``d_ddot`` as in the module doc."""
+    t, rho, n, d, clamped, v, _, ddot = _kin(p, a, b, p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot, r_r, r_h)
+    return SegmentDistance(t, rho, n, d, clamped), v, ddot
+
+
 def _as_out(x):
     return float(x) if np.ndim(x) == 0 else x
 
 
+def _single(*xs) -> bool:
+    return all(np.ndim(x) == 1 for x in xs)
+
+
 def t_dot(sd: SegmentDistance, p, a, b, p_dot, a_dot, b_dot):
     """Rate of the nearest-point parameter ``t``; 0 where ``t`` is clamped."""
-    e = np.asarray(b, float) - np.asarray(a, float)
-    w = np.asarray(p, float) - np.asarray(a, float)
-    e_dot = np.asarray(b_dot, float) - np.asarray(a_dot, float)
-    w_dot = np.asarray(p_dot, float) - np.asarray(a_dot, float)
-    ee = _dot(e, e)
-    ee_safe = np.where(ee < _SEG_EPS2, 1.0, ee)
-    td = (_dot(w_dot, e) + _dot(w, e_dot)) / ee_safe - 2.0 * _dot(w, e) * _dot(e, e_dot) / ee_safe**2
-    return _as_out(np.where(sd.clamped, 0.0, td))
+    out = _kin(p, a, b, p_dot, a_dot, b_dot, _Z, _Z, _Z, 0.0, 0.0)[6]
+    return float(out[0]) if _single(p, a, b) else out
 
 
 def distance_rate(sd: SegmentDistance, p_dot, a_dot, b_dot):
@@ -167,20 +178,5 @@ def distance_rate(sd: SegmentDistance, p_dot, a_dot, b_dot):
 
 def distance_accel(sd: SegmentDistance, p, a, b, p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot):
     """Second time derivative of ``d`` (derivative of eq. (6)); formula in the module doc."""
-    a = np.asarray(a, float)
-    a_dot = np.asarray(a_dot, float)
-    a_ddot = np.asarray(a_ddot, float)
-    e = np.asarray(b, float) - a
-    e_dot = np.asarray(b_dot, float) - a_dot
-    e_ddot = np.asarray(b_ddot, float) - a_ddot
-    t = np.asarray(sd.t)[..., None]
-    n = sd.n
-    g = np.asarray(p_dot, float) - a_dot - t * e_dot
-    td = np.asarray(t_dot(sd, p, a, b, p_dot, a_dot, b_dot))
-    ng = _dot(n, g)
-    rho = np.asarray(sd.rho)
-    small = rho < _RHO_EPS
-    curv = (_dot(g, g) - ng * ng - td * _dot(e, g)) / np.where(small, 1.0, rho)
-    curv = np.where(small, 0.0, curv)
-    acc = curv - td * _dot(n, e_dot) + _dot(n, np.asarray(p_ddot, float) - a_ddot - t * e_ddot)
-    return _as_out(acc)
+    out = _kin(p, a, b, p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot, 0.0, 0.0)[7]
+    return float(out[0]) if _single(p, a, b) else out

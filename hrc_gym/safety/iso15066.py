@@ -38,6 +38,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from .body_regions import BodyRegion
@@ -127,23 +128,49 @@ def _switch(d, v_c: float, a_b: float, eps: float):
     return np.tanh(z)
 
 
-def v_bar(d, v_c: float, a_b: float, eps: float = 0.1, delta: float = DEFAULT_DELTA):
-    """Smooth boundary of eq. (13) with ``tanh`` (NOTES erratum), vectorised over ``d``.
+@numba.njit(cache=True)
+def _v_bar_kernel(d, v_c, a_b, eps, delta, out, out_prime):
+    d_sw = v_c * v_c / (2.0 * a_b)
+    c = np.sqrt(2.0 * a_b * delta)
+    for i in range(d.shape[0]):
+        x = d[i]
+        T = np.tanh((x - d_sw) / eps)
+        # smooth positive part s(x), s'(x) (module docstring), then the regularised v_b
+        sp = min(max(x / delta, 0.0), 1.0)
+        s = x - 0.5 * delta if x >= delta else 0.5 * delta * sp * sp
+        root = np.sqrt(2.0 * a_b * (s + delta))
+        vb = c - root
+        vbp = -a_b * sp / root
+        hp = 0.5 * (1.0 + T)
+        out[i] = v_c * (1.0 - hp) + vb * hp
+        out_prime[i] = vbp * hp + (vb - v_c) * (1.0 - T * T) / (2.0 * eps)
 
-    ``(v_c + v_b)/2 - (v_c - v_b)/2 tanh((d - v_c^2/(2 a_b))/eps)``, evaluated as the
-    equivalent convex combination ``v_c (1-T)/2 + v_b (1+T)/2``.
+
+def v_bar_and_prime(d, v_c: float, a_b: float, eps: float = 0.1, delta: float = DEFAULT_DELTA):
+    """Eq. (13) with ``tanh`` (NOTES erratum) and its analytic derivative, in one pass.
+
+    ``v̄ = (v_c + v_b)/2 - (v_c - v_b)/2 tanh((d - v_c²/(2 a_b))/ε)``, evaluated as the
+    equivalent convex combination ``v_c (1-T)/2 + v_b (1+T)/2``, and
+    ``v̄' = v_b' (1+T)/2 + (v_b - v_c)(1 - T²)/(2ε)``, with ``v_b``, ``v_b'`` of
+    :func:`v_bar_b`, :func:`v_bar_b_prime`. Vectorised over ``d`` (compiled loop).
     """
-    T = _switch(d, v_c, a_b, eps)
-    vb = np.asarray(v_bar_b(d, a_b, delta))
-    return _out(v_c * 0.5 * (1.0 - T) + vb * 0.5 * (1.0 + T))
+    arr = np.asarray(d, dtype=np.float64)
+    flat = np.ascontiguousarray(arr.reshape(-1))
+    out, out_prime = np.empty_like(flat), np.empty_like(flat)
+    _v_bar_kernel(flat, float(v_c), float(a_b), float(eps), float(delta), out, out_prime)
+    if arr.ndim == 0:
+        return float(out[0]), float(out_prime[0])
+    return out.reshape(arr.shape), out_prime.reshape(arr.shape)
+
+
+def v_bar(d, v_c: float, a_b: float, eps: float = 0.1, delta: float = DEFAULT_DELTA):
+    """Smooth boundary of eq. (13) (see :func:`v_bar_and_prime`), vectorised over ``d``."""
+    return v_bar_and_prime(d, v_c, a_b, eps, delta)[0]
 
 
 def v_bar_prime(d, v_c: float, a_b: float, eps: float = 0.1, delta: float = DEFAULT_DELTA):
-    """Analytic ``d v_bar / d d = v_b' (1+T)/2 + (v_b - v_c)(1 - T^2)/(2 eps)`` (eq. (13))."""
-    T = _switch(d, v_c, a_b, eps)
-    vb = np.asarray(v_bar_b(d, a_b, delta))
-    vbp = np.asarray(v_bar_b_prime(d, a_b, delta))
-    return _out(vbp * 0.5 * (1.0 + T) + (vb - v_c) * (1.0 - T * T) / (2.0 * eps))
+    """Analytic ``d v̄ / d d`` of eq. (13) (see :func:`v_bar_and_prime`)."""
+    return v_bar_and_prime(d, v_c, a_b, eps, delta)[1]
 
 
 @dataclass(frozen=True)
@@ -204,6 +231,10 @@ class Boundary:
     def v_bar(self, d):
         """Eq. (13) boundary at distance(s) ``d``."""
         return v_bar(d, self.v_c, self.a_b, self.eps, self.delta)
+
+    def v_bar_and_prime(self, d):
+        """``(v̄(d), v̄'(d))`` in one pass (the filter's hot path)."""
+        return v_bar_and_prime(d, self.v_c, self.a_b, self.eps, self.delta)
 
     def v_bar_prime(self, d):
         """Derivative of eq. (13) boundary at distance(s) ``d``."""

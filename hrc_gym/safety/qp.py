@@ -6,7 +6,7 @@
 not checked; it goes through three stages:
 
 1. **hard** QP. The candidate is verified: finite; inside the box up to
-   ``tol·max(1, |bound|)`` (then clipped to the box); every row
+   ``tol·(1 + |bound|)`` (then clipped to the box); every row
    ``G_i x - h_i <= tol·(1 + |h_i| + |G_i|·|x|)`` and ``|A_j x - b_j| <= tol·(1 + |b_j| +
    |A_j|·|x|)`` (a per-row *absolute* tolerance scaled by the row's magnitude).
    Verified -> ``"optimal"``.
@@ -25,22 +25,30 @@ Solver names (``SOLVERS``): ``"clarabel"`` is the direct Clarabel backend with a
 sparsity pattern (:mod:`hrc_gym.safety.qp_clarabel`); every solver installed for qpsolvers
 is ``"qpsolvers:<name>"`` (``"qpsolvers:clarabel"`` is Clarabel through qpsolvers). A bare
 name other than ``"clarabel"`` (e.g. ``"daqp"``) is accepted as ``"qpsolvers:<name>"``.
+``"daqp"`` calls DAQP directly (:mod:`hrc_gym.safety.qp_daqp`).
 ``DEFAULT_SOLVER`` is the first installed one of ``_PREFERENCE`` (measured by
 ``baselines/bench_solvers.py``: fastest that agrees with clarabel to 1e-6).
 
-Regularisation: the solvers in ``_NEEDS_PD`` factorise ``P`` (Cholesky) and need strict
-convexity; they get ``P + regularization·I``. With ``rank(P) = 3`` and 3 equality rows whose
-null space ``Z`` meets ``null(P)`` only at 0, the reduced Hessian ``ZᵀPZ`` is PD, the
-solution is unique and the regulariser moves it by ``≈ regularization·‖τ‖/λ_min(ZᵀPZ)``
-(1e-9 → far below the 1e-6 agreement tolerance). Clarabel and the other backends accept a
-PSD ``P`` and get no regulariser.
+Stage 0 (before 1): when the minimiser of the objective under the equality rows alone (one
+KKT solve) lies inside the box and satisfies every inequality row, it is the optimum of the
+convex QP and is returned without calling a solver — the common case of a filter with no
+active row, which then returns the nominal torque exactly.
+
+Regularisation: the solvers in ``qp_qpsolvers.NEEDS_PD`` (quadprog, cvxopt, ecos) factorise
+``P`` and need strict convexity. They get ``P + regularization·I`` plus the exact
+augmented-Lagrangian term ``½ρ‖Aτ - b‖²`` (``P += ρAᵀA``, ``q -= ρAᵀb``, ``ρ = max|P| /
+max|AᵀA|``), which is zero with zero gradient on ``Aτ = b``: it changes only the conditioning.
+With ``rank(P) = 3`` and 3 equality rows whose null space ``Z`` meets ``null(P)`` only at 0
+(the paper's task + orientation rows), ``P + ρAᵀA`` is already PD, the solution is unique,
+and the regulariser moves it by ``≈ regularization·‖τ‖ / λ_min(ZᵀPZ)``: 1e-9 leaves it
+unchanged to far below 1e-6 unless ``ZᵀPZ`` is nearly singular. Clarabel (direct) and the
+other backends accept a PSD ``P`` and get no regulariser (DAQP regularises internally).
 """
 
 from __future__ import annotations
 
 import math
 import time
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,48 +56,32 @@ import numpy as np
 from hrc_gym.errors import UnknownNameError
 
 from .qp_clarabel import ClarabelBackend
+from .qp_qpsolvers import QPSOLVERS_NAMES, QpsolversBackend
+
+try:
+    from .qp_daqp import DaqpBackend
+
+    _DIRECT = ("clarabel", "daqp")
+except ImportError:  # daqp is optional (the "solvers" extra)
+    _DIRECT = ("clarabel",)
 
 __all__ = [
     "DEFAULT_SOLVER", "SOLVERS", "QPProblem", "QPResult", "QPSolver",
     "load_samples", "resolve_solver", "save_samples",
 ]
 
-try:  # qpsolvers is a hard dependency, but keep "clarabel" usable without it
-    import qpsolvers as _qps
-
-    _QPS = tuple(sorted(_qps.available_solvers))
-    _QPS_SPARSE = frozenset(_qps.sparse_solvers) - frozenset(_qps.dense_solvers)
-except Exception:  # pragma: no cover
-    _qps, _QPS, _QPS_SPARSE = None, (), frozenset()
-
-SOLVERS: tuple[str, ...] = ("clarabel",) + tuple(f"qpsolvers:{s}" for s in _QPS)
+SOLVERS: tuple[str, ...] = _DIRECT + tuple(f"qpsolvers:{s}" for s in QPSOLVERS_NAMES)
 
 # Speed order measured by baselines/bench_solvers.py among solvers that agree with clarabel.
-_PREFERENCE = ("qpsolvers:daqp", "qpsolvers:quadprog", "qpsolvers:piqp", "clarabel")
+_PREFERENCE = ("daqp", "qpsolvers:daqp", "qpsolvers:quadprog", "qpsolvers:piqp", "clarabel")
 DEFAULT_SOLVER: str = next(s for s in _PREFERENCE if s in SOLVERS)
-
-_NEEDS_PD = frozenset({"quadprog", "ecos"})
-# Tight tolerances so that every backend can agree with clarabel to 1e-6.
-_EPS = 1e-9
-_QPS_OPTIONS: dict[str, dict] = {
-    "clarabel": {"tol_gap_abs": _EPS, "tol_gap_rel": _EPS, "tol_feas": _EPS},
-    "daqp": {"primal_tol": _EPS},  # eps_prox < 0 (default): DAQP regularises a PSD P itself
-    "cvxopt": {"abstol": _EPS, "reltol": _EPS, "feastol": _EPS},
-    "ecos": {"abstol": _EPS, "reltol": _EPS, "feastol": _EPS},
-    "highs": {"output_flag": False},
-    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 200000, "polishing": True},
-    "piqp": {"eps_abs": _EPS, "eps_rel": _EPS},
-    "proxqp": {"eps_abs": _EPS, "eps_rel": 0.0},
-    "qpalm": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 100000},
-    "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 200000},
-}
 
 
 def resolve_solver(name: str) -> str:
     """Canonical name in ``SOLVERS``; ``UnknownNameError`` listing ``SOLVERS`` otherwise."""
     if name in SOLVERS:
         return name
-    if isinstance(name, str) and f"qpsolvers:{name}" in SOLVERS:
+    if isinstance(name, str) and name not in _DIRECT and f"qpsolvers:{name}" in SOLVERS:
         return f"qpsolvers:{name}"
     raise UnknownNameError("QP solver", name, SOLVERS)
 
@@ -117,7 +109,8 @@ class QPProblem:
                 if name in ("G", "A") and v.size == 0:
                     v = v.reshape(0, max(n, 0))
                 object.__setattr__(self, name, v)
-        m, p = self.h.shape[0] if self.h.ndim == 1 else -1, self.b.shape[0] if self.b.ndim == 1 else -1
+        m = self.h.shape[0] if self.h.ndim == 1 else -1
+        p = self.b.shape[0] if self.b.ndim == 1 else -1
         if (n < 0 or self.P.shape != (n, n) or self.G.shape != (m, n) or self.A.shape != (p, n)
                 or self.lb.shape != (n,) or self.ub.shape != (n,)):
             raise ValueError(
@@ -159,44 +152,32 @@ class QPResult:
         return self.status == "optimal"
 
 
-class _QpsolversBackend:
-    def __init__(self, name: str, regularization: float) -> None:
-        self.name = name
-        self.reg = regularization if name in _NEEDS_PD else 0.0
-        self.sparse = name in _QPS_SPARSE
-        self.options = _QPS_OPTIONS.get(name, {})
-
-    def solve(self, P, q, G, h, A, b, lb, ub):
-        if self.reg:
-            P = P + self.reg * np.eye(len(q))
-        G, h = (G, h) if len(h) else (None, None)
-        A, b = (A, b) if len(b) else (None, None)
-        if self.sparse:
-            from scipy import sparse
-
-            P = sparse.csc_matrix(P)
-            G = None if G is None else sparse.csc_matrix(G)
-            A = None if A is None else sparse.csc_matrix(A)
-        with warnings.catch_warnings():  # qpsolvers warns on every infeasible status
-            warnings.simplefilter("ignore")
-            sol = _qps.solve_problem(_qps.Problem(P, q, G, h, A, b, lb, ub),
-                                     solver=self.name, **self.options)
-        if not sol.found or sol.x is None:
-            return None, f"{self.name}: no solution found"
-        return np.asarray(sol.x, dtype=float), "found"
+_add = np.add.reduce
+_EMPTY = np.zeros(0, dtype=np.intp)
 
 
-def _row_tol(M, r, x, tol):
-    return tol * (1.0 + np.abs(r) + np.abs(M) @ np.abs(x))
+def _bad_rows(M, r, res, x, tol):
+    """Indices of rows with ``res`` beyond ``tol·(1 + |r_i| + |M_i|·|x|)``; NaN is bad.
+    Fast path: every row within the plain ``tol`` (<= any row tolerance)."""
+    if not res.size or res.max() <= tol:
+        return _EMPTY
+    return np.flatnonzero(~(res <= tol * (1.0 + np.abs(r) + np.abs(M) @ np.abs(x))))
 
 
-def _violations(pb: QPProblem, x):
-    """(slack (m,), eq_residual) at x; NaN -> inf."""
-    slack = np.maximum(pb.G @ x - pb.h, 0.0) if pb.m else np.zeros(0)
-    eq = float(np.max(np.abs(pb.A @ x - pb.b))) if pb.p else 0.0
-    if not np.all(np.isfinite(slack)):
-        slack = np.where(np.isfinite(slack), slack, np.inf)
-    return slack, (eq if math.isfinite(eq) else math.inf)
+def _check(pb: QPProblem, x, n, tol):
+    """Verify a candidate: (x clipped to the box, r_in, bad_in, r_eq, bad_eq) or None."""
+    if x is None or x.shape[0] < n:
+        return None
+    x, lb, ub = x[:n], pb.lb, pb.ub
+    xc = np.minimum(np.maximum(x, lb), ub)  # NaN propagates
+    if not np.max(np.abs(x - xc)) <= tol:  # slow path: per-entry tolerance, NaN fails
+        btol = tol * (1.0 + np.maximum(np.abs(lb), np.abs(ub)))
+        if not ((x >= lb - btol) & (x <= ub + btol)).all():
+            return None
+    r_in = pb.G @ xc - pb.h
+    r_eq = pb.A @ xc - pb.b
+    return (xc, r_in, _bad_rows(pb.G, pb.h, r_in, xc, tol), r_eq,
+            _bad_rows(pb.A, pb.b, np.abs(r_eq), xc, tol))
 
 
 def _call(backend, args):
@@ -209,73 +190,103 @@ def _call(backend, args):
         return None, f"{type(exc).__name__}: {exc}"
 
 
-def _in_box(x, lb, ub, n, tol):
-    """Finite x[:n] inside the box up to tol -> clipped copy, else None."""
-    if x is None or x.shape[0] < n:
+def _finite_or_none(pb: QPProblem) -> QPProblem | None:
+    """``pb`` with ``h = +inf`` rows made inactive (finite, never binding in the box);
+    None if any other entry is not finite."""
+    others = (pb.P, pb.q, pb.G, pb.A, pb.b, pb.lb, pb.ub)
+    if not all(np.isfinite(v).all() for v in others) or np.isnan(pb.h).any() or (
+            pb.h == -np.inf).any():
         return None
-    x = x[:n]
-    if not np.all(np.isfinite(x)):
-        return None
-    btol = tol * np.maximum(1.0, np.maximum(np.abs(lb), np.abs(ub)))
-    if np.any(x < lb - btol) or np.any(x > ub + btol):
-        return None
-    return np.clip(x, lb, ub)
+    big = np.abs(pb.G) @ np.maximum(np.abs(pb.lb), np.abs(pb.ub)) + 1.0
+    return QPProblem(pb.P, pb.q, pb.G, np.where(np.isinf(pb.h), big, pb.h), pb.A, pb.b,
+                     pb.lb, pb.ub)
+
+
+def _max(v) -> float:
+    e = float(np.max(np.abs(v))) if v.size else 0.0
+    return e if math.isfinite(e) else math.inf
 
 
 class QPSolver:
     """Solve eq. (30) with verification, relaxation and fallback (see module docstring)."""
 
     def __init__(self, solver: str = DEFAULT_SOLVER, *, n: int = 6, tol: float = 1e-6,
-                 relax_weight: float = 1e6, regularization: float = 1e-9) -> None:
+                 relax_weight: float = 1e6, regularization: float = 1e-9,
+                 shortcut: bool = True) -> None:
         self.solver = resolve_solver(solver)
+        self.shortcut = bool(shortcut)  # stage 0 (off only to benchmark/test the backends)
         self.n, self.tol = int(n), float(tol)
         self.relax_weight, self.regularization = float(relax_weight), float(regularization)
         if self.solver == "clarabel":
             self._backend = ClarabelBackend()
+        elif self.solver == "daqp":
+            self._backend = DaqpBackend()
         else:
-            self._backend = _QpsolversBackend(self.solver.split(":", 1)[1], self.regularization)
+            self._backend = QpsolversBackend(self.solver.split(":", 1)[1], self.regularization)
 
     def __repr__(self) -> str:
         return f"QPSolver({self.solver!r}, n={self.n}, tol={self.tol})"
+
+    def __deepcopy__(self, memo) -> "QPSolver":
+        # Backends hold solver handles (not copyable); a copy is a fresh solver with the same
+        # settings (gymnasium deep-copies env kwargs for env.spec).
+        return QPSolver(self.solver, n=self.n, tol=self.tol, relax_weight=self.relax_weight,
+                        regularization=self.regularization, shortcut=self.shortcut)
+
+    @staticmethod
+    def _unconstrained(pb: QPProblem):
+        """Minimiser with the equality rows only (KKT solve), or None if it is not unique."""
+        n, p = pb.n, pb.p
+        K = np.zeros((n + p, n + p))
+        K[:n, :n] = pb.P
+        K[:n, n:] = pb.A.T
+        K[n:, :n] = pb.A
+        try:
+            sol = np.linalg.solve(K, np.concatenate([-pb.q, pb.b]))
+        except np.linalg.LinAlgError:
+            return None
+        return sol[:n] if np.all(np.isfinite(sol)) else None
 
     def solve(self, problem: QPProblem, fallback: np.ndarray) -> QPResult:
         t0 = time.perf_counter()
         pb, n, tol = problem, problem.n, self.tol
         if n != self.n:
             raise ValueError(f"QPSolver(n={self.n}) got a problem with n={n}")
-        total = (float(pb.P.sum()) + float(pb.q.sum()) + float(pb.G.sum()) + float(pb.h.sum())
-                 + float(pb.A.sum()) + float(pb.b.sum()) + float(pb.lb.sum()) + float(pb.ub.sum()))
-        if not math.isfinite(total):
-            return self._fallback(pb, fallback, t0, "non-finite problem data")
+        if not math.isfinite(_add(pb.P, None) + _add(pb.q) + _add(pb.G, None) + _add(pb.h)
+                             + _add(pb.A, None) + _add(pb.b) + _add(pb.lb) + _add(pb.ub)):
+            pb = _finite_or_none(pb)  # only +inf in h can be repaired
+            if pb is None:
+                return self._fallback(problem, fallback, t0, "non-finite problem data")
+        # 0. no active inequality: the equality-constrained minimiser, if it satisfies the
+        #    rows and the box, is the optimum (convex QP); no solver call needed.
+        x0 = self._unconstrained(pb) if self.shortcut else None
+        chk = _check(pb, x0, n, tol) if x0 is not None else None
+        if chk is not None and np.array_equal(chk[0], x0) and not chk[2].size and not chk[4].size:
+            return QPResult(chk[0], "optimal", np.maximum(chk[1], 0.0), _max(chk[3]),
+                            time.perf_counter() - t0, self.solver, "")
         # 1. hard QP
         x, msg = _call(self._backend, (pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub))
-        x = _in_box(x, pb.lb, pb.ub, n, tol)
-        if x is None:
+        chk = _check(pb, x, n, tol)
+        if chk is None:
             reason = f"hard QP failed ({msg})"
         else:
-            r_in = pb.G @ x - pb.h
-            r_eq = pb.A @ x - pb.b
-            bad_in = np.flatnonzero(r_in > _row_tol(pb.G, pb.h, x, tol))
-            bad_eq = np.flatnonzero(np.abs(r_eq) > _row_tol(pb.A, pb.b, x, tol))
+            x, r_in, bad_in, r_eq, bad_eq = chk
             if not bad_in.size and not bad_eq.size:
-                return QPResult(x, "optimal", np.maximum(r_in, 0.0),
-                                float(np.max(np.abs(r_eq))) if pb.p else 0.0,
+                return QPResult(x, "optimal", np.maximum(r_in, 0.0), _max(r_eq),
                                 time.perf_counter() - t0, self.solver, "")
             reason = (f"hard QP solution not verified (inequality rows {bad_in.tolist()}, "
                       f"equality rows {bad_eq.tolist()})")
         # 2. relaxed QP
         x, msg = _call(self._backend, self._relaxed(pb))
-        x = _in_box(x, pb.lb, pb.ub, n, tol)
-        if x is None:
-            return self._fallback(pb, fallback, t0, f"{reason}; relaxed QP failed ({msg})")
-        slack, eq = _violations(pb, x)
-        viol = np.flatnonzero(slack > _row_tol(pb.G, pb.h, x, tol)) if pb.m else slack[:0]
-        eq_viol = (np.flatnonzero(np.abs(pb.A @ x - pb.b) > _row_tol(pb.A, pb.b, x, tol))
-                   if pb.p else [])
-        parts = [f"violated inequality rows {viol.tolist()} (max {slack.max():.3g})"
-                 if len(viol) else "no inequality row violated"]
-        if len(eq_viol):
-            parts.append(f"violated equality rows {list(eq_viol)} (max {eq:.3g})")
+        chk = _check(pb, x, n, tol)
+        if chk is None:
+            return self._fallback(problem, fallback, t0, f"{reason}; relaxed QP failed ({msg})")
+        x, r_in, bad_in, r_eq, bad_eq = chk
+        slack, eq = np.maximum(r_in, 0.0), _max(r_eq)
+        parts = [f"violated inequality rows {bad_in.tolist()} (max {slack.max():.3g})"
+                 if bad_in.size else "no inequality row violated"]
+        if bad_eq.size:
+            parts.append(f"violated equality rows {bad_eq.tolist()} (max {eq:.3g})")
         return QPResult(x, "relaxed", slack, eq, time.perf_counter() - t0, self.solver,
                         f"relaxed: {'; '.join(parts)}; {reason}")
 
@@ -302,7 +313,10 @@ class QPSolver:
         lb = np.nan_to_num(pb.lb, nan=-np.inf)
         ub = np.nan_to_num(pb.ub, nan=np.inf)
         x = np.nan_to_num(np.clip(x, lb, np.maximum(ub, lb)))
-        slack, eq = _violations(pb, x)
+        with np.errstate(all="ignore"):
+            slack = np.maximum(pb.G @ x - pb.h, 0.0)
+            eq = _max(pb.A @ x - pb.b)
+        slack[~np.isfinite(slack)] = np.inf  # cannot be evaluated: report as violated
         return QPResult(x, "fallback", slack, eq, time.perf_counter() - t0, self.solver,
                         f"fallback torque returned: {reason}")
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from hrc_gym.safety.barrier import ZeroingBarrier
 from hrc_gym.safety.context import SafetyContext
-from hrc_gym.safety.geometry import distance_accel, distance_rate, segment_distance_batch
+from hrc_gym.safety.geometry import segment_kinematics
 from hrc_gym.safety.iso15066 import Boundary
 
 
@@ -56,16 +56,15 @@ class TVZCBFSet(ZeroingBarrier):
         pa, pb = rs.cap_pos[k, 0], rs.cap_pos[k, 1]
         va, vb = rs.cap_vel[k, 0], rs.cap_vel[k, 1]
         p, pv, pacc = hands.p[s], hands.v[s], hands.a[s]
-        sd = segment_distance_batch(p, pa, pb, self.capsule_radii[k], hands.r[s])
-        v = distance_rate(sd, pv, va, vb)
         # End-point accelerations at τ = 0: J q̈_0 + J̇ q̇, shape (K, 2, 3).
         acc0 = rs.cap_jac @ ctx.qdd0 + rs.cap_dJdq
-        ddot0 = distance_accel(sd, p, pa, pb, pv, va, vb, pacc, acc0[k, 0], acc0[k, 1])
-        t = sd.t[:, None, None]
-        J_r = -np.einsum("ni,nij->nj", sd.n, (1.0 - t) * rs.cap_jac[k, 0] + t * rs.cap_jac[k, 1])
+        sd, v, ddot0 = segment_kinematics(p, pa, pb, pv, va, vb, pacc, acc0[k, 0], acc0[k, 1], self.capsule_radii[k], hands.r[s])
+        Ja = rs.cap_jac[k, 0]
+        J_mix = Ja + sd.t[:, None, None] * (rs.cap_jac[k, 1] - Ja)  # (1-t) J_a + t J_b
+        J_r = -np.matmul(sd.n[:, None, :], J_mix)[:, 0]
         d = sd.d
-        v_bar = self.boundary.v_bar(d)
+        v_bar, v_bar_prime = self.boundary.v_bar_and_prime(d)
         h = v - v_bar
-        drift = ddot0 - self.boundary.v_bar_prime(d) * v
+        drift = ddot0 - v_bar_prime * v
         info = {"d": d, "v": v, "v_bar": v_bar, "t": sd.t, "n": sd.n, "J_r": J_r}
         return h, J_r @ ctx.Minv, drift, labels, info

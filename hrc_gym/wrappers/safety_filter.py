@@ -82,6 +82,7 @@ class SafetyFilter(gym.Wrapper):
         if self.W.shape != (n, n):
             raise ValueError(f"joint_weight must be ({n}, {n}), got {self.W.shape}")
         self._info: dict[str, Any] | None = None
+        self.last_problem = self.last_result = None  # the latest QP (eq. 30) and its result
 
     # --------------------------------------------------------------- subclass API
     def safety_rows(self, ctx: SafetyContext) -> Rows:
@@ -143,6 +144,7 @@ class SafetyFilter(gym.Wrapper):
         brake = s.bias + s.damping * s.qd - s.M @ (BRAKE_GAIN * s.qd)
         res = self.qp.solve(prob, fallback=brake)
         t3 = time.perf_counter()
+        self.last_problem, self.last_result = prob, res
         tau = res.x
         obs, reward, terminated, truncated, info = self.env.step(tau)
         resid = rows.residual(tau) if rows.m else np.zeros(0)
