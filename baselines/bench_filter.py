@@ -63,6 +63,32 @@ def run(filter_name, solver, episodes, steps, problems=None):
     return out
 
 
+def replay(solver, episodes, steps):
+    """The filter alone (``SafetyFilter.filter_torque``) on recorded states: no env in the
+    timed loop, so the numbers are the hot path itself."""
+    records = []
+    for sc in scenarios():
+        for ep in range(episodes):
+            ctrl = UnifiedTaskController(solver=solver)
+            env = gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"controller": ctrl, "solver": solver}, **sc)
+            _, info = env.reset(seed=ep)
+            for _ in range(steps):
+                tau = ctrl(info)
+                records.append((dict(info), tau))
+                _, _, _, _, info = env.step(tau)
+            env.close()
+    filt = _filter(gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"solver": solver, "objective": "task"}))
+    filt.reset(seed=0)
+    times = {k: [] for k in ("filter_time_model", "filter_time_rows", "filter_time_solve", "filter_time")}
+    for info, tau in records:
+        f = filt.filter_torque(tau, info)
+        for k in times:
+            times[k].append(f[k])
+    out = {k: {"p50_us": float(np.percentile(v, 50) * 1e6), "p99_us": float(np.percentile(v, 99) * 1e6)} for k, v in times.items()}
+    out["filter_only_steps_per_s"] = float(1.0 / np.mean(times["filter_time"]))
+    return out
+
+
 def _filter(env):
     while not hasattr(env, "last_problem"):
         env = env.env
@@ -102,6 +128,7 @@ def main() -> None:
     for solver in SOLVERS:
         results["solvers"][solver] = run("tvzcbf", solver, args.episodes, args.steps, problems if solver == SOLVERS[0] else None)
     results["no_filter"] = run("none", None, args.episodes, args.steps)
+    results["replay_task_objective"] = {s: replay(s, args.episodes, args.steps) for s in ("daqp", "clarabel")}
     print(f"bare env: {results['bare_env_steps_per_s']:.0f} steps/s")
     print(f"{'solver':24s} {'model p50/p99':>15s} {'rows p50/p99':>14s} {'solve p50/p99':>15s} {'filter p50/p99':>16s} {'filter/s':>9s} {'loop/s':>7s} {'loop/bare':>9s}")
     for name, r in {**results["solvers"], "none (method I)": results["no_filter"]}.items():
@@ -110,6 +137,10 @@ def main() -> None:
             f"{name:24s} {f('filter_time_model'):>15s} {f('filter_time_rows'):>14s} {f('filter_time_solve'):>15s} {f('filter_time'):>16s} "
             f"{r['filter_only_steps_per_s']:9.0f} {r['filtered_loop_steps_per_s']:7.0f} {r['filtered_loop_steps_per_s'] / results['bare_env_steps_per_s']:9.2f}"
         )
+    print("filter alone on recorded states (objective='task'), no env in the loop:")
+    for name, r in results["replay_task_objective"].items():
+        f = lambda k: f"{r[k]['p50_us']:.0f}/{r[k]['p99_us']:.0f}"  # noqa: E731
+        print(f"{name:24s} {f('filter_time_model'):>15s} {f('filter_time_rows'):>14s} {f('filter_time_solve'):>15s} {f('filter_time'):>16s} {r['filter_only_steps_per_s']:9.0f}")
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / "bench_filter.json").write_text(json.dumps(results, indent=2))
     if problems:

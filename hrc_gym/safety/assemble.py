@@ -29,6 +29,8 @@ def _stack(rows: Sequence[Rows], n: int) -> tuple[np.ndarray, np.ndarray]:
     rows = [r for r in rows if r.m]
     if not rows:
         return np.zeros((0, n)), np.zeros(0)
+    if len(rows) == 1:
+        return rows[0].A, rows[0].a
     return np.vstack([r.A for r in rows]), np.concatenate([r.a for r in rows])
 
 
@@ -37,4 +39,5 @@ def problem(P, q, ineq: Sequence[Rows], eq: Sequence[Rows], lb, ub) -> QPProblem
     n = P.shape[0]
     A_s, a_s = _stack(ineq, n)
     A_c, a_c = _stack(eq, n)
-    return QPProblem(P=P, q=q, G=-A_s, h=a_s, A=A_c, b=-a_c, lb=np.asarray(lb, float), ub=np.asarray(ub, float))
+    # Rows are float64 arrays built by the constraint sets: skip QPProblem's conversions.
+    return QPProblem.trusted(P, q, -A_s, a_s, A_c, -a_c, np.asarray(lb, float), np.asarray(ub, float))

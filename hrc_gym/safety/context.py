@@ -37,6 +37,14 @@ class HumanSpheres:
             r=np.array([float(r)]),
         )
 
+    @classmethod
+    def trusted(cls, p, v, a, r) -> "HumanSpheres":
+        """Without shape/finiteness checks (the tracker's hot path; it built the arrays)."""
+        hs = object.__new__(cls)
+        for k, x in (("p", p), ("v", v), ("a", a), ("r", r)):
+            object.__setattr__(hs, k, x)
+        return hs
+
     def __post_init__(self) -> None:
         S = self.r.shape[0]
         for name in ("p", "v", "a"):

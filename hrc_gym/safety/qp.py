@@ -118,6 +118,15 @@ class QPProblem:
                     np.shape(getattr(self, k)) for k in ("P", "q", "G", "h", "A", "b", "lb", "ub")))
 
     @classmethod
+    def trusted(cls, P, q, G, h, A, b, lb, ub) -> QPProblem:
+        """Construct without conversion or shape checks: for callers (the filter's hot
+        path) that already hold float64 arrays of consistent shapes."""
+        pb = object.__new__(cls)
+        for k, v in (("P", P), ("q", q), ("G", G), ("h", h), ("A", A), ("b", b), ("lb", lb), ("ub", ub)):
+            object.__setattr__(pb, k, v)
+        return pb
+
+    @classmethod
     def make(cls, P, q, lb, ub, G=None, h=None, A=None, b=None) -> QPProblem:
         n = len(q)
         G, h = (np.zeros((0, n)), np.zeros(0)) if G is None else (G, h)

@@ -50,6 +50,7 @@ from hrc_gym.wrappers.tracker import HumanTracker
 
 OBJECTIVES = ("auto", "paper", "task", "joint")
 ACTIVE_TOL = 1e-6
+BARRIER_FIELDS = ("h", "d", "v", "v_bar", "v_limit", "ee_speed")
 BRAKE_GAIN = 10.0
 
 
@@ -128,11 +129,10 @@ class SafetyFilter(gym.Wrapper):
         P, q = distance_to(tau_nom, self.W)
         return mode, P, q, ()
 
-    def step(self, action):
-        if self._info is None:
-            raise gym.error.ResetNeeded("call reset() before step()")
-        tau_nom = self._check_action(action)
-        info = self._info
+    def filter_torque(self, tau_nom: np.ndarray, info: dict) -> dict[str, Any]:
+        """The filter alone: measurements ``info`` (of the current state) and a nominal torque
+        in, the filtered torque ``fields["tau"]`` and the ``info`` fields out. No env step —
+        this is what would run on a real robot (and what the benchmark times)."""
         t0 = time.perf_counter()
         s = self.robot.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"))
         ctx = SafetyContext.build(s, info["F_h"], info["T_h"], self.tracker.observe(info))
@@ -146,26 +146,31 @@ class SafetyFilter(gym.Wrapper):
         t3 = time.perf_counter()
         self.last_problem, self.last_result = prob, res
         tau = res.x
-        obs, reward, terminated, truncated, info = self.env.step(tau)
         resid = rows.residual(tau) if rows.m else np.zeros(0)
-        info.update(
-            {
-                "filter": self.name,
-                "filter_status": res.status,
-                "filter_objective": mode,
-                "filter_slack": float(res.slack.max()) if res.slack.size else 0.0,
-                "filter_message": res.message,
-                "filter_solve_time": res.solve_time,
-                "filter_time_model": t1 - t0,
-                "filter_time_rows": t2 - t1,
-                "filter_time_solve": t3 - t2,
-                "filter_time": t3 - t0,
-                "tau_nominal": tau_nom,
-                "tau": tau.copy(),
-                "filter_correction": float(np.linalg.norm(tau - tau_nom)),
-                "filter_active": tuple(lbl for lbl, r in zip(rows.labels, resid) if r <= ACTIVE_TOL),
-            }
-        )
-        info.update({f"barrier_{k}": v for k, v in rows.info.items() if k in ("h", "d", "v", "v_bar", "v_limit", "ee_speed")})
+        fields = {
+            "filter": self.name,
+            "filter_status": res.status,
+            "filter_objective": mode,
+            "filter_slack": float(res.slack.max()) if res.slack.size else 0.0,
+            "filter_message": res.message,
+            "filter_solve_time": res.solve_time,
+            "filter_time_model": t1 - t0,
+            "filter_time_rows": t2 - t1,
+            "filter_time_solve": t3 - t2,
+            "filter_time": t3 - t0,
+            "tau_nominal": tau_nom,
+            "tau": tau.copy(),
+            "filter_correction": float(np.linalg.norm(tau - tau_nom)),
+            "filter_active": tuple(lbl for lbl, r in zip(rows.labels, resid) if r <= ACTIVE_TOL),
+        }
+        fields.update({f"barrier_{k}": v for k, v in rows.info.items() if k in BARRIER_FIELDS})
+        return fields
+
+    def step(self, action):
+        if self._info is None:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        fields = self.filter_torque(self._check_action(action), self._info)
+        obs, reward, terminated, truncated, info = self.env.step(fields["tau"])
+        info.update(fields)
         self._info = info
         return obs, reward, terminated, truncated, info

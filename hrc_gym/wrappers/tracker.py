@@ -55,6 +55,9 @@ class HumanTracker:
     def observe(self, info: dict) -> HumanSpheres:
         """Feed the env's measurement of this step; return what the tracker reports."""
         sample = tuple(np.asarray(info[k], dtype=float).reshape(-1, 3) for k in ("hand_pos", "hand_vel", "hand_acc"))
+        if self.ideal and self.radius_margin == 0.0:  # the default: the true state, unchanged
+            p, v, a = sample
+            return HumanSpheres.trusted(p, v, a, np.full(p.shape[0], self.r_h))
         self._buffer.append(sample)
         p, v, a = self._buffer[0]  # oldest kept sample: latency_steps old once the buffer is full
         if self.position_noise:
