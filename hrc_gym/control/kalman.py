@@ -7,8 +7,9 @@ density ``q`` (N²/s³), measurement ``z = F + noise`` of variance ``r`` (N²):
 
     x⁺ = [[1, dt], [0, 1]] x,  Q = q [[dt³/3, dt²/2], [dt²/2, dt]],  H = [1, 0].
 
-Defaults: ``r = 0.25`` N² (0.5 N sensor noise, the UR5e F/T sensor's order), ``q = 1e4``
-N²/s³ (a hand can change its force by ~100 N in ~0.1 s). The three axes are independent
+Defaults: ``r = 0.25`` N² (0.5 N sensor noise, the UR5e F/T sensor's order), ``q = 1e3``
+N²/s³: unbiased rate, ±3.7 N/s noise on a 0.5 N-noise ramp, 90% of a force step
+in 3 steps (tests/control/test_kalman.py). The three axes are independent
 and share one covariance, so the gain is computed once per step.
 """
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 
 
 class ForceKalman:
-    def __init__(self, dt: float, q: float = 1e4, r: float = 0.25):
+    def __init__(self, dt: float, q: float = 1e3, r: float = 0.25):
         if not (dt > 0 and q > 0 and r > 0):
             raise ValueError(f"ForceKalman needs dt, q, r > 0, got {dt}, {q}, {r}")
         self.dt = float(dt)

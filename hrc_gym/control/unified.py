@@ -2,7 +2,11 @@
 
 Every control step:
 
-1. HRC mode (eq. 27): ``φ = 1`` if ``‖F_h‖ >= ε_F`` else 0.
+1. HRC mode (eq. 27): ``φ = 1`` if ``‖F_h‖ >= ε_F`` else 0. Optional hysteresis
+   ``eps_F_exit < ε_F`` (default: none, as in the paper): once physical, stay until
+   ``‖F_h‖ < eps_F_exit``. With the paper's single threshold, ``p_d`` freezes when the
+   guiding force drops below ``ε_F``, i.e. ``ε_F (1/K_p + 1/K_hp)`` short of the human's
+   goal (4.5 cm for ``K_hp = 200`` N/m); a lower exit threshold removes that dead zone.
 2. Desired trajectory: contactless, ``p_d`` is the task's reference (shifted by the
    re-plan offset, below); physical, ``ṗ_d = K_F F_h`` (eq. 28) integrated from where
    ``p_d`` was, with ``p̈_d = K_F Ḟ_h`` from a :class:`ForceKalman` (Sec. III.C).
@@ -67,6 +71,7 @@ class UnifiedTaskController:
         K_od=20.0,
         K_op=100.0,
         eps_F: float = 3.0,
+        eps_F_exit: float | None = None,
         replan: str = "offset",
         return_time: float = 1.0,
         solver: str | None = None,
@@ -79,6 +84,9 @@ class UnifiedTaskController:
         self.orientation = OrientationSet(K_od, K_op)
         self.K_F = _gain(K_F, "K_F")
         self.eps_F = float(eps_F)
+        self.eps_F_exit = self.eps_F if eps_F_exit is None else float(eps_F_exit)
+        if not 0 <= self.eps_F_exit <= self.eps_F:
+            raise ValueError(f"eps_F_exit must be in [0, eps_F={self.eps_F}], got {eps_F_exit}")
         self.replan, self.return_time = replan, float(return_time)
         self.qp = QPSolver() if solver is None else QPSolver(solver)
         self.kalman = ForceKalman(dt)
@@ -97,7 +105,8 @@ class UnifiedTaskController:
         p0, v0, a0 = (np.asarray(info[k], dtype=float) for k in ("p_d", "v_d", "a_d"))
         F_h = np.asarray(info["F_h"], dtype=float)
         _, F_dot = self.kalman.update(F_h)
-        physical = float(np.linalg.norm(F_h)) >= self.eps_F  # eq. (27)
+        f = float(np.linalg.norm(F_h))
+        physical = f >= (self.eps_F_exit if self.mode == 1 else self.eps_F)  # eq. (27), optional hysteresis
         t = float(info["time"])
         if physical:
             if self.mode == 0 or self.p_mod is None:

@@ -56,8 +56,15 @@ class HandContactModel:
         self._tmp = np.zeros(model.nv)
         self._f6 = np.zeros(6)
         self.m_r = np.full(len(index.capsule_geoms), np.inf)
+        self._margin = model.pair_margin[index.capsule_pairs].copy()
         for k_ in range(len(index.capsule_geoms)):
             self._set_pair(k_, np.inf)
+
+    def set_enabled(self, k: int, enabled: bool) -> None:
+        """Switch the contact of capsule ``k`` on or off. While the hand *holds* the EE
+        (hand-guiding, handover) its grasp transmits the behaviour's wrench, applied at the
+        TCP by the env; the sphere-gripper contact is off so it does not add a spurious push."""
+        self.model.pair_margin[self.ix.capsule_pairs[k]] = self._margin[k] if enabled else -10.0
 
     def _set_pair(self, k: int, m_r: float) -> None:
         A = 1.0 / self.m_h + (0.0 if not np.isfinite(m_r) else 1.0 / m_r)

@@ -194,6 +194,7 @@ class HRCEnv(MujocoEnv):
         self.grasp.update(u)
         cmd = self.behaviour.command(self._human_context())
         self._cmd = cmd
+        self.contact.set_enabled(ix.gripper_capsule, not cmd.holding)
         d.ctrl[ix.arm_act] = tau
         peak = np.zeros(len(names.CAPSULES))
         h = self._physics_dt
