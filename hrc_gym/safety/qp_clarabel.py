@@ -114,7 +114,8 @@ class ClarabelBackend:
             st = self._cache[(n, m, p)] = _Structure(n, m, p)
         st.fill(P, q, G, h, A, b, lb, ub)
         q = np.ascontiguousarray(q, dtype=float)
-        if st.solver is None:
+        reused = st.solver is not None
+        if not reused:
             self._build(st, q)
         else:
             try:
@@ -123,6 +124,12 @@ class ClarabelBackend:
                 self._build(st, q)
         sol = st.solver.solve()
         status = str(sol.status).split(".")[-1]
+        if status not in _ACCEPT and reused:
+            # A data-updated solver can stall (MaxIterations on 1 of 247 real filter QPs
+            # that a fresh solver solves): retry once from scratch.
+            self._build(st, q)
+            sol = st.solver.solve()
+            status = str(sol.status).split(".")[-1]
         if status not in _ACCEPT:
             return None, f"clarabel status {status}"
         return np.asarray(sol.x, dtype=float), status

@@ -16,8 +16,10 @@ _EQUALITY = 5
 class DaqpBackend:
     """``solve(P, q, G, h, A, b, lb, ub) -> (x | None, message)``."""
 
-    def __init__(self, primal_tol: float = 1e-9):
-        self.primal_tol = float(primal_tol)
+    def __init__(self, primal_tol: float = 1e-9, dual_tol: float = 1e-14):
+        # dual_tol: DAQP's default 1e-12 left up to 7.5e-6 N m from Clarabel on the real filter
+        # QPs (baselines/bench_solvers.py); 1e-14 agrees to 3e-8 at the same speed.
+        self.primal_tol, self.dual_tol = float(primal_tol), float(dual_tol)
         self._sense: dict[tuple[int, int], np.ndarray] = {}
 
     def solve(self, P, q, G, h, A, b, lb, ub):
@@ -32,7 +34,8 @@ class DaqpBackend:
         upper = np.concatenate([ub, b, h])
         lower = np.concatenate([lb, b, np.full(m, -1e30)])
         x, _, flag, _ = daqp.solve(
-            np.ascontiguousarray(P), np.ascontiguousarray(q), C, upper, lower, sense, primal_tol=self.primal_tol
+            np.ascontiguousarray(P), np.ascontiguousarray(q), C, upper, lower, sense,
+            primal_tol=self.primal_tol, dual_tol=self.dual_tol
         )
         if flag < 1:
             return None, f"daqp exit flag {flag}"
