@@ -30,7 +30,8 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 @dataclass
 class RobotState:
-    """Quantities of one robot state; arrays are owned by the state.
+    """Quantities of one robot state; arrays are owned by the state and must not be
+    modified (RobotModel.compute returns the same object for a repeated state).
 
     Shapes: ``n = 6`` arm joints, ``K`` capsules, end points indexed ``[k, 0]``
     (``p_r,i``) and ``[k, 1]`` (``p_r,i+1``). World frame, SI units.
@@ -109,6 +110,8 @@ class RobotModel:
         self._pt_slot = np.array([self._joints_used.index(int(j)) for j in self._pt_joint], dtype=np.int64)
         self._pt_joint = self._pt_joint.astype(np.int64)
         self._tril = np.tril_indices(self.n, -1)
+        self._last_key: bytes | None = None  # memo of the last compute() (a pure function)
+        self._last_state: RobotState | None = None
         self._zero_a = np.zeros(self.model.nv)
 
     @property
@@ -139,6 +142,9 @@ class RobotModel:
         """
         model, data = self.model, self.data
         qf, vf = self._full(q, qd, q_extra, qd_extra)
+        key = qf.tobytes() + vf.tobytes()
+        if key == self._last_key:  # same state as the last call (controller, then filter)
+            return self._last_state
         n = self.n
         pin.computeAllTerms(model, data, qf, vf)  # M (upper), nle, data.J (WORLD), kinematics
         M = np.array(data.M[:n, :n])
@@ -153,7 +159,7 @@ class RobotModel:
         point_kinematics(np.asarray(data.J), np.asarray(dJ), o, R_j, self._pt_slot, self._pt_local, self._pt_joint, qd_arm, p, Jp, vel, omega, acc, dJa_q)
         R_ee = R_j[self._pt_slot[0]]
         K = self.n_capsules
-        return RobotState(
+        state = RobotState(
             q=qf[:n].copy(),
             qd=qd_arm.copy(),
             M=M,
@@ -172,6 +178,8 @@ class RobotModel:
             cap_jac=Jp[1:].reshape(K, 2, 3, n),
             cap_dJdq=acc[1:].reshape(K, 2, 3),
         )
+        self._last_key, self._last_state = key, state
+        return state
 
     def gravity(self, q, q_extra=None) -> np.ndarray:
         """``G(q)`` of eq. (1) for the arm joints (N m)."""

@@ -72,9 +72,16 @@ class SafetyContext:
     def build(cls, robot: RobotState, F_h, T_h, hands: HumanSpheres | None = None) -> "SafetyContext":
         F_h = np.asarray(F_h, dtype=float)
         T_h = np.asarray(T_h, dtype=float)
-        Minv = np.linalg.inv(robot.M)
-        tau_drift = robot.J_v.T @ F_h + robot.J_w.T @ T_h - robot.bias - robot.damping * robot.qd
-        return cls(robot=robot, Minv=Minv, qdd0=Minv @ tau_drift, F_h=F_h, T_h=T_h, hands=hands)
+        key = F_h.tobytes() + T_h.tobytes()
+        memo = getattr(robot, "_affine", None)  # same state and wrench as the last build
+        if memo is not None and memo[0] == key:
+            Minv, qdd0 = memo[1], memo[2]
+        else:
+            Minv = np.linalg.inv(robot.M)
+            tau_drift = robot.J_v.T @ F_h + robot.J_w.T @ T_h - robot.bias - robot.damping * robot.qd
+            qdd0 = Minv @ tau_drift
+            robot._affine = (key, Minv, qdd0)
+        return cls(robot=robot, Minv=Minv, qdd0=qdd0, F_h=F_h, T_h=T_h, hands=hands)
 
     def point_accel_affine(self, J: np.ndarray, dJdq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A point's acceleration ``p̈ = (J M^-1) τ + (J q̈_0 + J̇ q̇)``; returns both terms."""

@@ -23,68 +23,87 @@ SEG_EPS2 = 1e-18
 RHO_EPS = 1e-12
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, inline="always")
+def _one_pair(p, pd, pdd, a, ad, add, b, bd, bdd, r_r, r_h):
+    """One (sphere, capsule) pair; returns (t, rho, n0, n1, n2, d, clamped, v, t_dot, d_ddot)."""
+    e0, e1, e2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    w0, w1, w2 = p[0] - a[0], p[1] - a[1], p[2] - a[2]
+    ee = e0 * e0 + e1 * e1 + e2 * e2
+    we = w0 * e0 + w1 * e1 + w2 * e2
+    degenerate = ee < SEG_EPS2
+    if degenerate:
+        traw = 0.0
+        ee_s = 1.0
+    else:
+        traw = we / ee
+        ee_s = ee
+    ti = min(max(traw, 0.0), 1.0)
+    cl = degenerate or traw <= 0.0 or traw >= 1.0
+    r0, r1, r2 = w0 - ti * e0, w1 - ti * e1, w2 - ti * e2
+    rh = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    small = rh < RHO_EPS
+    if small:
+        a0, a1, a2 = abs(e0), abs(e1), abs(e2)
+        if a0 <= a1 and a0 <= a2:
+            u0, u1, u2 = 1.0, 0.0, 0.0
+        elif a1 <= a2:
+            u0, u1, u2 = 0.0, 1.0, 0.0
+        else:
+            u0, u1, u2 = 0.0, 0.0, 1.0
+        c0, c1, c2 = e1 * u2 - e2 * u1, e2 * u0 - e0 * u2, e0 * u1 - e1 * u0
+        cn = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        if cn > 1e-300:
+            n0, n1, n2 = c0 / cn, c1 / cn, c2 / cn
+        else:
+            n0, n1, n2 = 0.0, 0.0, 1.0
+    else:
+        n0, n1, n2 = r0 / rh, r1 / rh, r2 / rh
+    ed0, ed1, ed2 = bd[0] - ad[0], bd[1] - ad[1], bd[2] - ad[2]
+    wd0, wd1, wd2 = pd[0] - ad[0], pd[1] - ad[1], pd[2] - ad[2]
+    g0, g1, g2 = wd0 - ti * ed0, wd1 - ti * ed1, wd2 - ti * ed2
+    ng = n0 * g0 + n1 * g1 + n2 * g2
+    if cl:
+        tdi = 0.0
+    else:
+        eed = e0 * ed0 + e1 * ed1 + e2 * ed2
+        tdi = (wd0 * e0 + wd1 * e1 + wd2 * e2 + w0 * ed0 + w1 * ed1 + w2 * ed2) / ee_s - 2.0 * we * eed / (ee_s * ee_s)
+    if small:
+        curv = 0.0
+    else:
+        curv = (g0 * g0 + g1 * g1 + g2 * g2 - ng * ng - tdi * (e0 * g0 + e1 * g1 + e2 * g2)) / rh
+    q0 = pdd[0] - add[0] - ti * (bdd[0] - add[0])
+    q1 = pdd[1] - add[1] - ti * (bdd[1] - add[1])
+    q2 = pdd[2] - add[2] - ti * (bdd[2] - add[2])
+    ddot = curv - tdi * (n0 * ed0 + n1 * ed1 + n2 * ed2) + n0 * q0 + n1 * q1 + n2 * q2
+    return ti, rh, n0, n1, n2, rh - r_r - r_h, cl, ng, tdi, ddot
+
+
+@numba.njit(cache=True)
 def _pair_kinematics(P, Pd, Pdd, A, Ad, Add, B, Bd, Bdd, r_r, r_h, t, rho, n, d, clamped, v, td, ddot):
-    N = P.shape[0]
-    for i in range(N):
-        e0, e1, e2 = B[i, 0] - A[i, 0], B[i, 1] - A[i, 1], B[i, 2] - A[i, 2]
-        w0, w1, w2 = P[i, 0] - A[i, 0], P[i, 1] - A[i, 1], P[i, 2] - A[i, 2]
-        ee = e0 * e0 + e1 * e1 + e2 * e2
-        we = w0 * e0 + w1 * e1 + w2 * e2
-        degenerate = ee < SEG_EPS2
-        if degenerate:
-            traw = 0.0
-            ee_s = 1.0
-        else:
-            traw = we / ee
-            ee_s = ee
-        ti = min(max(traw, 0.0), 1.0)
-        cl = degenerate or traw <= 0.0 or traw >= 1.0
-        r0, r1, r2 = w0 - ti * e0, w1 - ti * e1, w2 - ti * e2
-        rh = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-        small = rh < RHO_EPS
-        if small:
-            a0, a1, a2 = abs(e0), abs(e1), abs(e2)
-            if a0 <= a1 and a0 <= a2:
-                u0, u1, u2 = 1.0, 0.0, 0.0
-            elif a1 <= a2:
-                u0, u1, u2 = 0.0, 1.0, 0.0
-            else:
-                u0, u1, u2 = 0.0, 0.0, 1.0
-            c0, c1, c2 = e1 * u2 - e2 * u1, e2 * u0 - e0 * u2, e0 * u1 - e1 * u0
-            cn = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-            if cn > 1e-300:
-                n0, n1, n2 = c0 / cn, c1 / cn, c2 / cn
-            else:
-                n0, n1, n2 = 0.0, 0.0, 1.0
-        else:
-            n0, n1, n2 = r0 / rh, r1 / rh, r2 / rh
-        # rates
-        ed0, ed1, ed2 = Bd[i, 0] - Ad[i, 0], Bd[i, 1] - Ad[i, 1], Bd[i, 2] - Ad[i, 2]
-        wd0, wd1, wd2 = Pd[i, 0] - Ad[i, 0], Pd[i, 1] - Ad[i, 1], Pd[i, 2] - Ad[i, 2]
-        g0, g1, g2 = wd0 - ti * ed0, wd1 - ti * ed1, wd2 - ti * ed2
-        ng = n0 * g0 + n1 * g1 + n2 * g2
-        if cl:
-            tdi = 0.0
-        else:
-            eed = e0 * ed0 + e1 * ed1 + e2 * ed2
-            tdi = (wd0 * e0 + wd1 * e1 + wd2 * e2 + w0 * ed0 + w1 * ed1 + w2 * ed2) / ee_s - 2.0 * we * eed / (ee_s * ee_s)
-        if small:
-            curv = 0.0
-        else:
-            curv = (g0 * g0 + g1 * g1 + g2 * g2 - ng * ng - tdi * (e0 * g0 + e1 * g1 + e2 * g2)) / rh
-        edd0, edd1, edd2 = Bdd[i, 0] - Add[i, 0], Bdd[i, 1] - Add[i, 1], Bdd[i, 2] - Add[i, 2]
-        q0 = Pdd[i, 0] - Add[i, 0] - ti * edd0
-        q1 = Pdd[i, 1] - Add[i, 1] - ti * edd1
-        q2 = Pdd[i, 2] - Add[i, 2] - ti * edd2
-        ddot[i] = curv - tdi * (n0 * ed0 + n1 * ed1 + n2 * ed2) + n0 * q0 + n1 * q1 + n2 * q2
-        t[i] = ti
-        rho[i] = rh
-        n[i, 0], n[i, 1], n[i, 2] = n0, n1, n2
-        d[i] = rh - r_r[i] - r_h[i]
-        clamped[i] = cl
-        v[i] = ng
-        td[i] = tdi
+    for i in range(P.shape[0]):
+        out = _one_pair(P[i], Pd[i], Pdd[i], A[i], Ad[i], Add[i], B[i], Bd[i], Bdd[i], r_r[i], r_h[i])
+        t[i], rho[i], n[i, 0], n[i, 1], n[i, 2], d[i], clamped[i], v[i], td[i], ddot[i] = out
+
+
+@numba.njit(cache=True)
+def capsule_sphere_kinematics(cap_pos, cap_vel, cap_acc, cap_jac, hp, hv, ha, r_r, r_h, t, n, d, v, ddot, J_r):
+    """Every (capsule k, sphere s) pair, row ``k * S + s``: the pair quantities and the
+    TV-ZCBF gradient ``J_r = -nᵀ((1-t) J_a + t J_b)`` (NOTES.md) from the end-point
+    Jacobians ``cap_jac (K, 2, 3, n)``; ``cap_acc`` are the end points' accelerations."""
+    K, S, nq = cap_pos.shape[0], hp.shape[0], cap_jac.shape[3]
+    for k in range(K):
+        for s in range(S):
+            i = k * S + s
+            ti, rh, n0, n1, n2, di, cl, vi, tdi, ddi = _one_pair(
+                hp[s], hv[s], ha[s], cap_pos[k, 0], cap_vel[k, 0], cap_acc[k, 0],
+                cap_pos[k, 1], cap_vel[k, 1], cap_acc[k, 1], r_r[k], r_h[s])
+            t[i], d[i], v[i], ddot[i] = ti, di, vi, ddi
+            n[i, 0], n[i, 1], n[i, 2] = n0, n1, n2
+            for c in range(nq):
+                ja0 = cap_jac[k, 0, 0, c] + ti * (cap_jac[k, 1, 0, c] - cap_jac[k, 0, 0, c])
+                ja1 = cap_jac[k, 0, 1, c] + ti * (cap_jac[k, 1, 1, c] - cap_jac[k, 0, 1, c])
+                ja2 = cap_jac[k, 0, 2, c] + ti * (cap_jac[k, 1, 2, c] - cap_jac[k, 0, 2, c])
+                J_r[i, c] = -(n0 * ja0 + n1 * ja1 + n2 * ja2)
 
 
 def pair_kinematics(P, Pd, Pdd, A, Ad, Add, B, Bd, Bdd, r_r, r_h):

@@ -246,6 +246,12 @@ class QPSolver:
     def _unconstrained(pb: QPProblem):
         """Minimiser with the equality rows only (KKT solve), or None if it is not unique."""
         n, p = pb.n, pb.p
+        try:
+            if p == 0:
+                x = np.linalg.solve(pb.P, -pb.q)
+                return x if np.all(np.isfinite(x)) else None
+        except np.linalg.LinAlgError:
+            return None
         K = np.zeros((n + p, n + p))
         K[:n, :n] = pb.P
         K[:n, n:] = pb.A.T

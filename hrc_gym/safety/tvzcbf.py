@@ -21,7 +21,7 @@ import numpy as np
 
 from hrc_gym.safety.barrier import ZeroingBarrier
 from hrc_gym.safety.context import SafetyContext
-from hrc_gym.safety.geometry import segment_kinematics
+from hrc_gym.safety.kernels import capsule_sphere_kinematics
 from hrc_gym.safety.iso15066 import Boundary
 
 
@@ -52,19 +52,17 @@ class TVZCBFSet(ZeroingBarrier):
 
     def terms(self, ctx: SafetyContext):
         rs, hands = ctx.robot, ctx.hands
-        k, s, labels = self._pairs(hands.n)
-        pa, pb = rs.cap_pos[k, 0], rs.cap_pos[k, 1]
-        va, vb = rs.cap_vel[k, 0], rs.cap_vel[k, 1]
-        p, pv, pacc = hands.p[s], hands.v[s], hands.a[s]
+        _, _, labels = self._pairs(hands.n)
+        N = len(labels)
         # End-point accelerations at τ = 0: J q̈_0 + J̇ q̇, shape (K, 2, 3).
         acc0 = rs.cap_jac @ ctx.qdd0 + rs.cap_dJdq
-        sd, v, ddot0 = segment_kinematics(p, pa, pb, pv, va, vb, pacc, acc0[k, 0], acc0[k, 1], self.capsule_radii[k], hands.r[s])
-        Ja = rs.cap_jac[k, 0]
-        J_mix = Ja + sd.t[:, None, None] * (rs.cap_jac[k, 1] - Ja)  # (1-t) J_a + t J_b
-        J_r = -np.matmul(sd.n[:, None, :], J_mix)[:, 0]
-        d = sd.d
+        t, d, v, ddot0 = np.empty(N), np.empty(N), np.empty(N), np.empty(N)
+        n, J_r = np.empty((N, 3)), np.empty((N, rs.cap_jac.shape[3]))
+        capsule_sphere_kinematics(
+            rs.cap_pos, rs.cap_vel, acc0, rs.cap_jac, hands.p, hands.v, hands.a, self.capsule_radii, hands.r, t, n, d, v, ddot0, J_r
+        )
         v_bar, v_bar_prime = self.boundary.v_bar_and_prime(d)
         h = v - v_bar
         drift = ddot0 - v_bar_prime * v
-        info = {"d": d, "v": v, "v_bar": v_bar, "t": sd.t, "n": sd.n, "J_r": J_r}
+        info = {"d": d, "v": v, "v_bar": v_bar, "t": t, "n": n, "J_r": J_r}
         return h, J_r @ ctx.Minv, drift, labels, info
