@@ -58,5 +58,9 @@
     <weld name="grasp_block0" body1="gripper" body2="block0" active="false" solref="0.01 1"/>
     <weld name="grasp_block1" body1="gripper" body2="block1" active="false" solref="0.01 1"/>
     <weld name="grasp_block2" body1="gripper" body2="block2" active="false" solref="0.01 1"/>
+    <!-- Handover: when the gripper opens while the hand holds the EE, the block goes to the hand. -->
+    <weld name="hand_block0" body1="hand" body2="block0" active="false" solref="0.01 1"/>
+    <weld name="hand_block1" body1="hand" body2="block1" active="false" solref="0.01 1"/>
+    <weld name="hand_block2" body1="hand" body2="block2" active="false" solref="0.01 1"/>
   </equality>
 </mujoco>

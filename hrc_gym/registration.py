@@ -5,7 +5,9 @@
 """
 from __future__ import annotations
 
+import importlib
 import inspect
+from functools import partial
 
 import gymnasium as gym
 
@@ -38,18 +40,43 @@ def _make(cls: type, env_id: str, safety_filter: str | None, filter_kwargs: dict
     return wrapper(env, **fkw)
 
 
-def make_track(safety_filter: str | None = None, filter_kwargs: dict | None = None, **kwargs):
-    from hrc_gym.envs.track import TrackEnv
-
-    return _make(TrackEnv, "hrc_gym/Track-v0", safety_filter, filter_kwargs, kwargs)
-
-
-ENVS = {
-    "hrc_gym/Track-v0": ("hrc_gym.registration:make_track", 1000),
+# id -> (module:class, max_episode_steps)
+SCENARIOS = {
+    "hrc_gym/Track-v0": ("hrc_gym.envs.track:TrackEnv", 1000),
+    "hrc_gym/Approach-v0": ("hrc_gym.envs.approach:ApproachEnv", 1000),
+    "hrc_gym/HandGuide-v0": ("hrc_gym.envs.handguide:HandGuideEnv", 1200),
+    "hrc_gym/PickPlace-v0": ("hrc_gym.envs.pickplace:PickPlaceEnv", 2500),
 }
+ENVS = SCENARIOS
+
+
+def scenario_class(env_id: str) -> type:
+    if env_id not in SCENARIOS:
+        raise UnknownNameError("scenario", env_id, SCENARIOS)
+    module, cls = SCENARIOS[env_id][0].split(":")
+    return getattr(importlib.import_module(module), cls)
+
+
+def make_scenario(
+    env_id: str,
+    safety_filter: str | None = None,
+    filter_kwargs: dict | None = None,
+    sensing_latency: int = 0,
+    sensing_noise: float = 0.0,
+    **kwargs,
+):
+    """Entry point of every id: the scenario env, wrapped in ``safety_filter`` if given, whose
+    human tracker has ``sensing_latency`` (steps) and ``sensing_noise`` (m)."""
+    if safety_filter is None and (sensing_latency or sensing_noise):
+        raise ValueError("sensing_latency/sensing_noise model the filter's tracker: give safety_filter too")
+    if safety_filter is not None and (sensing_latency or sensing_noise):
+        from hrc_gym.wrappers import HumanTracker
+
+        filter_kwargs = {**(filter_kwargs or {}), "tracker": HumanTracker(latency_steps=sensing_latency, position_noise=sensing_noise)}
+    return _make(scenario_class(env_id), env_id, safety_filter, filter_kwargs, kwargs)
 
 
 def register_envs() -> None:
-    for env_id, (entry, steps) in ENVS.items():
+    for env_id, (_, steps) in SCENARIOS.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry, max_episode_steps=steps)
+            gym.register(id=env_id, entry_point=partial(make_scenario, env_id), max_episode_steps=steps)

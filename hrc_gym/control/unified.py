@@ -12,8 +12,10 @@ Every control step:
    ``p_d`` was, with ``p̈_d = K_F Ḟ_h`` from a :class:`ForceKalman` (Sec. III.C).
 3. When the human lets go (``φ: 1 -> 0``) the task is re-planned from where the guided
    trajectory ended: ``replan="offset"`` (default) keeps the offset
-   ``p_d,mod - p_d,task`` for the rest of the task (e.g. place the block where the human
-   guided it); ``replan="return"`` removes it with a min-jerk blend over ``return_time``.
+   ``p_d,mod - p_d,task`` for the rest of the current task segment (e.g. place the block
+   where the human guided it) and blends it out (min-jerk, ``return_time``) when the
+   segment ends, i.e. when the gripper command ``u_d`` next changes; ``replan="return"``
+   blends it out right away.
 4. The unified task set ``T_t`` (eqs. 25-26) and the orientation set ``T_c`` (eq. 32)
    give the QP of comparative method I (eq. 33): ``min ‖A_t τ + a_t‖² s.t. τ ∈ T_c``,
    within the torque box. A safety filter wrapped around the env re-solves eq. (30)
@@ -97,7 +99,9 @@ class UnifiedTaskController:
         self.offset = np.zeros(3)
         self._offset_start: np.ndarray | None = None
         self._t_release = 0.0
+        self._returning = False
         self.p_mod: np.ndarray | None = None
+        self._u_prev: float | None = None
         self.kalman.reset()
         self.last: ControllerStep | None = None
 
@@ -111,6 +115,7 @@ class UnifiedTaskController:
         if physical:
             if self.mode == 0 or self.p_mod is None:
                 self.p_mod = p0 + self._current_offset(t)[0]
+                self._returning = False
             v = self.K_F @ F_h  # eq. (28)
             self.p_mod = self.p_mod + v * self.dt
             self.mode = 1
@@ -118,12 +123,17 @@ class UnifiedTaskController:
         if self.mode == 1:  # the human let go: re-plan from where the guided trajectory ended
             self.offset = self.p_mod - p0
             self._offset_start, self._t_release = self.offset.copy(), t
+        u_d = float(info.get("u_d", 0.0))
+        if self.replan == "offset" and self._u_prev is not None and u_d != self._u_prev and np.any(self.offset):
+            self._offset_start, self._t_release, self._returning = self.offset.copy(), t, True  # segment ended
+        self._u_prev = u_d
         self.mode = 0
         off, doff, ddoff = self._current_offset(t)
         return p0 + off, v0 + doff, a0 + ddoff
 
     def _current_offset(self, t: float):
-        if self.replan == "offset" or self._offset_start is None:
+        returning = self.replan == "return" or getattr(self, "_returning", False)
+        if not returning or self._offset_start is None:
             return self.offset, np.zeros(3), np.zeros(3)
         p, v, a = min_jerk(self._offset_start, np.zeros(3), t - self._t_release, self.return_time)
         self.offset = p
@@ -131,7 +141,7 @@ class UnifiedTaskController:
 
     def __call__(self, info: dict) -> np.ndarray:
         r = self.robot
-        s = r.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"))
+        s = r.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"), info.get("payload", 0.0))
         ctx = SafetyContext.build(s, info["F_h"], info["T_h"])
         p_d, v_d, a_d = self._reference(info)
         task = self.task.rows(ctx, p_d, v_d, a_d)

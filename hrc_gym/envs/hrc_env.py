@@ -53,17 +53,20 @@ class HRCEnv(MujocoEnv):
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 100}
 
+    # Scenario constants (subclasses override): arm start pose, hand start.
+    HOME_QPOS = np.array([-0.3007, -1.7129, 1.8115, -1.6694, -1.5708, -1.8715])  # TCP (0.45, 0, 0.30), tool down
+    HAND_START = np.array([0.75, 0.45, 0.35])
+
     def __init__(
         self,
         *,
-        trajectory: Callable[[float], TaskReference],
-        human: BehaviourSpec,
-        home_qpos: np.ndarray,
-        hand_start: np.ndarray,
+        human: BehaviourSpec | None = None,
+        trajectory: Callable[[float], TaskReference] | None = None,
         body_region: str | BodyRegion = "hand",
         control_dt: float = 0.01,
         physics_dt: float = 0.002,
         reset_noise_scale: float = 0.01,
+        hand_start: np.ndarray | None = None,
         hand_start_noise: float = 0.02,
         hand_drive: HandDrive | None = None,
         contact_damping_ratio: float = 0.05,
@@ -95,10 +98,12 @@ class HRCEnv(MujocoEnv):
         tau_max = self.model.actuator_ctrlrange[self.ix.arm_act, 1].astype(np.float32)
         self.action_space = spaces.Box(-tau_max, tau_max, dtype=np.float32)
         self.capsule_names = names.CAPSULES
-        self.trajectory = trajectory
-        self.behaviour = make_behaviour(human)
-        self.home_qpos = np.asarray(home_qpos, dtype=float).copy()
-        self.hand_start = np.asarray(hand_start, dtype=float).copy()
+        self.trajectory = self.default_trajectory() if trajectory is None else trajectory
+        # human=None: the scenario's own (seeded, randomised) behaviour, drawn at every reset.
+        self._human_spec = human
+        self.behaviour = make_behaviour(human) if human is not None else self.scenario_human(np.random.default_rng(0))
+        self.home_qpos = np.asarray(self.HOME_QPOS, dtype=float).copy()
+        self.hand_start = np.asarray(self.HAND_START if hand_start is None else hand_start, dtype=float).copy()
         if self.home_qpos.shape != (6,) or self.hand_start.shape != (3,):
             raise ValueError("home_qpos must have shape (6,) and hand_start shape (3,)")
         self.reset_noise_scale = float(reset_noise_scale)
@@ -117,6 +122,24 @@ class HRCEnv(MujocoEnv):
         self._vel6 = np.zeros(6)
         self._meas = self._zero_measurement()
         self._cmd = HandCommand(p=self.hand_start, v=np.zeros(3), a=np.zeros(3))
+
+    # ------------------------------------------------------------------ scenario hooks
+    def default_trajectory(self) -> Callable[[float], TaskReference]:
+        """The scenario's robot task ``t -> TaskReference`` (override)."""
+        from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
+
+        return WaypointTrajectory([Waypoint(0.0, np.array([0.45, 0.0, 0.30]))])
+
+    def scenario_human(self, rng: np.random.Generator) -> HumanBehaviour:
+        """The scenario's default human, drawn from ``rng`` at every reset (override)."""
+        return make_behaviour("still")
+
+    def scenario_reset(self, rng: np.random.Generator) -> None:
+        """Scenario-specific reset after the simulation is reset (override)."""
+
+    def scenario_info(self) -> dict[str, Any]:
+        """Scenario-specific ``info`` fields, e.g. task events (override)."""
+        return {}
 
     def _initialize_simulation(self):
         model, data = super()._initialize_simulation()
@@ -179,8 +202,13 @@ class HRCEnv(MujocoEnv):
         ref = self.trajectory(0.0)
         d.qpos[ix.finger_qpos] = ix.finger_range[1] if ref.u < 0.5 else ix.finger_range[0]
         mujoco.mj_forward(self.model, self.data)
+        human_rng = np.random.default_rng(int(rng.integers(2**63)))
+        if self._human_spec is None:
+            self.behaviour = self.scenario_human(human_rng)
+        self.scenario_reset(rng)
+        mujoco.mj_forward(self.model, self.data)
         self._meas = self._zero_measurement()
-        self.behaviour.reset(np.random.default_rng(int(rng.integers(2**63))), self._human_context())
+        self.behaviour.reset(human_rng, self._human_context())
         self._cmd = HandCommand(p=d.qpos[ix.hand_qpos], v=np.zeros(3), a=np.zeros(3))
         if self.render_mode == "human":
             self.render()
@@ -190,8 +218,8 @@ class HRCEnv(MujocoEnv):
         tau = self._check_action(action)
         model, d, ix = self.model, self.data, self.ix
         ref = self.trajectory(self.t)
-        u = self.gripper(ref.u, self._meas["T_h"])
-        self.grasp.update(u)
+        u = self.gripper(ref.u, self._meas["T_h"], d.site_xmat[ix.ee_site].reshape(3, 3)[:, 2])
+        self.grasp.update(u, hand_holding=self._cmd.holding)
         cmd = self.behaviour.command(self._human_context())
         self._cmd = cmd
         self.contact.set_enabled(ix.gripper_capsule, not cmd.holding)
@@ -271,6 +299,7 @@ class HRCEnv(MujocoEnv):
         safety = self.monitor.evaluate(self.model, d, ix, self.contact.r_h, forces)
         return {
             **safety,
+            **self.scenario_info(),
             "time": self.t,
             "q": d.qpos[ix.arm_qpos].copy(),
             "qd": d.qvel[ix.arm_qvel].copy(),
@@ -298,5 +327,7 @@ class HRCEnv(MujocoEnv):
             "u_d": float(ref.u),
             "gripper_u": float(self._meas["u"]),
             "holding_block": self.grasp.holding,
+            "block_in_hand": self.grasp.in_hand is not None,
+            "payload": self.grasp.payload,
             "diverged": bool(diverged),
         }

@@ -111,6 +111,11 @@ class RobotModel:
         self._pt_joint = self._pt_joint.astype(np.int64)
         self._tril = np.tril_indices(self.n, -1)
         self._last_key: bytes | None = None  # memo of the last compute() (a pure function)
+        # Payload: a point mass at the TCP added to the TCP's body (the held block).
+        self._tcp_joint = int(self.model.frames[self._ee_fid].parentJoint)
+        self._tcp_local = pin.SE3(np.eye(3), np.array(self.model.frames[self._ee_fid].placement.translation))
+        self._bare_inertia = self.model.inertias[self._tcp_joint].copy()
+        self.payload = 0.0
         self._last_state: RobotState | None = None
         self._zero_a = np.zeros(self.model.nv)
 
@@ -133,13 +138,29 @@ class RobotModel:
             vf[n:] = qd_extra
         return qf, vf
 
-    def compute(self, q, qd, q_extra=None, qd_extra=None) -> RobotState:
+    def set_payload(self, mass: float) -> None:
+        """Model a payload of ``mass`` kg held at the TCP (0 removes it). Real arms are told
+        their payload; without it the paper's task impedance (``K_m = 30``) turns a 0.1 kg
+        block into ~7 cm of steady-state sag (K_m / Λ amplifies unmodelled EE forces)."""
+        mass = float(mass)
+        if not (np.isfinite(mass) and mass >= 0):
+            raise ValueError(f"payload mass must be finite and >= 0 kg, got {mass}")
+        if mass == self.payload:
+            return
+        extra = pin.Inertia(mass, np.zeros(3), np.zeros((3, 3)))
+        self.model.inertias[self._tcp_joint] = self._bare_inertia + extra.se3Action(self._tcp_local)
+        self.payload = mass
+        self._last_key = None
+
+    def compute(self, q, qd, q_extra=None, qd_extra=None, payload: float = 0.0) -> RobotState:
         """Evaluate every quantity at ``(q, q̇)`` (arm) and the finger state (default 0).
 
         Two Pinocchio passes (``computeAllTerms``: M, C q̇ + G, world joint Jacobians;
         ``computeJointJacobiansTimeVariation``: their derivative), then every point at
         once in the compiled :func:`~hrc_gym.robot.point_kernel.point_kinematics`.
         """
+        if payload != self.payload:
+            self.set_payload(payload)
         model, data = self.model, self.data
         qf, vf = self._full(q, qd, q_extra, qd_extra)
         key = qf.tobytes() + vf.tobytes()

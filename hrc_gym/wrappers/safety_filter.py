@@ -134,7 +134,7 @@ class SafetyFilter(gym.Wrapper):
         in, the filtered torque ``fields["tau"]`` and the ``info`` fields out. No env step —
         this is what would run on a real robot (and what the benchmark times)."""
         t0 = time.perf_counter()
-        s = self.robot.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"))
+        s = self.robot.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"), info.get("payload", 0.0))
         ctx = SafetyContext.build(s, info["F_h"], info["T_h"], self.tracker.observe(info))
         t1 = time.perf_counter()
         rows = self.safety_rows(ctx)

@@ -1,0 +1,152 @@
+"""PickPlaceEnv (``hrc_gym/PickPlace-v0``): the application example of paper Sec. IV.D."""
+from __future__ import annotations
+
+import numpy as np
+
+from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
+from hrc_gym.envs.hrc_env import HRCEnv
+from hrc_gym.envs.manual import manual
+from hrc_gym.human import Guide, Handover, Reach, Sequence, Still
+
+HOME_EE = np.array([0.45, 0.0, 0.30])
+BLOCKS_XY = np.array([[0.45, -0.25], [0.55, -0.35], [0.35, -0.35]])  # pick positions
+TARGETS_XY = np.array([[0.45, 0.22], [0.55, 0.30], [0.35, 0.30]])  # planned place positions
+Z_ABOVE, Z_GRASP, Z_PLACE, Z_BLOCK = 0.20, 0.03, 0.035, 0.02
+# One cycle (s): to above the block, descend, grasp, lift, carry, dwell above the target,
+# descend, release, ascend.
+SEGMENTS = (1.2, 0.6, 0.4, 0.6, 1.2, 2.5, 0.6, 0.4, 0.6)
+T0 = 0.5
+CYCLE = sum(SEGMENTS)
+PLACE_TOL = 0.03  # m
+
+
+def _at(xy, z):
+    return np.array([xy[0], xy[1], z])
+
+
+def cycle_start(i: int) -> float:
+    return T0 + i * CYCLE
+
+
+def pick_place_trajectory() -> WaypointTrajectory:
+    wps = [Waypoint(0.0, HOME_EE), Waypoint(T0, HOME_EE)]
+    for i in range(3):
+        t = cycle_start(i)
+        pts = [
+            (_at(BLOCKS_XY[i], Z_ABOVE), 0.0),
+            (_at(BLOCKS_XY[i], Z_GRASP), 1.0),  # arrive, then close
+            (_at(BLOCKS_XY[i], Z_GRASP), 1.0),
+            (_at(BLOCKS_XY[i], Z_ABOVE), 1.0),
+            (_at(TARGETS_XY[i], Z_ABOVE), 1.0),
+            (_at(TARGETS_XY[i], Z_ABOVE), 1.0),
+            (_at(TARGETS_XY[i], Z_PLACE), 0.0),  # arrive, then open
+            (_at(TARGETS_XY[i], Z_PLACE), 0.0),
+            (_at(TARGETS_XY[i], Z_ABOVE), 0.0),
+        ]
+        for dt, (p, u) in zip(SEGMENTS, pts):
+            t += dt
+            wps.append(Waypoint(t, p, u=u))
+    return WaypointTrajectory(wps)
+
+
+class PickPlaceEnv(HRCEnv):
+    HAND_START = np.array([0.80, 0.05, 0.35])
+    CONTROLLER_KWARGS = {"eps_F_exit": 0.3}
+
+    def default_trajectory(self):
+        return pick_place_trajectory()
+
+    def scenario_human(self, rng: np.random.Generator):
+        rest = self.HAND_START
+        place = np.array([0.62, 0.02, 0.10]) + rng.uniform(-0.02, 0.02, 3)  # phase I: the human places a block
+        c1, c2 = cycle_start(1), cycle_start(2)
+        carry_end = sum(SEGMENTS[:5])
+        # phase II goal: above a new place position, 6-10 cm further along +y
+        self.p_g = _at(TARGETS_XY[1] + np.array([rng.uniform(-0.03, 0.03), rng.uniform(0.06, 0.10)]), Z_ABOVE)
+        return Sequence(
+            behaviours=[
+                Reach(target=place, duration=1.2, start_time=float(rng.uniform(1.5, 2.0))),
+                Still(duration=1.0),
+                Reach(target=rest, duration=1.2),
+                Guide(goal=self.p_g, K_hp=200.0, tol=0.005, settle_time=1.0, approach_speed=0.3,
+                      start_time=c1 + carry_end - 0.8, retract_distance=0.15),
+                Reach(target=rest, duration=1.0),
+                Handover(torque=1.0, approach_speed=0.3, start_time=c2 + carry_end - 0.6),
+                Reach(target=rest, duration=1.5),
+                Still(),
+            ]
+        )
+
+    def scenario_reset(self, rng) -> None:
+        d, m = self.data, self.model
+        for i, b in enumerate(self.ix.blocks):
+            adr = m.jnt_qposadr[m.body(b).jntadr[0]]
+            d.qpos[adr : adr + 3] = _at(BLOCKS_XY[i], Z_BLOCK)
+            d.qpos[adr + 3 : adr + 7] = (1.0, 0.0, 0.0, 0.0)
+        if not hasattr(self, "p_g"):
+            self.p_g = _at(TARGETS_XY[1] + [0.0, 0.08], Z_ABOVE)
+        self.phase_times = np.full(3, np.nan)
+
+    def _block_xy(self, i: int) -> tuple[np.ndarray, float]:
+        p = self.data.xpos[self.ix.block_bodies[i]]
+        return p[:2], float(p[2])
+
+    def _update_phases(self) -> int:
+        """Phase I: block 0 rests at its target; II: block 1 rests at the guided position;
+        III: block 2 is in the human's hand. Returns how many phases completed this step."""
+        new = 0
+        checks = [
+            lambda: self._resting(0, TARGETS_XY[0]),
+            lambda: self._resting(1, self.p_g[:2]),
+            lambda: self.grasp.in_hand == 2,
+        ]
+        for k, ok in enumerate(checks):
+            if np.isnan(self.phase_times[k]) and ok():
+                self.phase_times[k] = self.t
+                new += 1
+        return new
+
+    def _resting(self, i: int, xy) -> bool:
+        bxy, z = self._block_xy(i)
+        return self.grasp.held != i and z < Z_BLOCK + 0.01 and float(np.linalg.norm(bxy - xy)) < PLACE_TOL
+
+    def _reward(self, ref) -> float:
+        """``r = -‖p_e - p_d‖ + 1`` per phase completed in the step (task progress)."""
+        return super()._reward(ref) + float(self._update_phases())
+
+    def scenario_info(self) -> dict:
+        done = int(np.sum(~np.isnan(self.phase_times)))
+        return {
+            "p_g": self.p_g.copy(),
+            "phase_times": self.phase_times.copy(),
+            "phases_done": done,
+            "completion_time": float(np.nanmax(self.phase_times)) if done == 3 else np.nan,
+        }
+
+
+PickPlaceEnv.__doc__ = manual(
+    description="""
+The application example of Shi & Hu (Sec. IV.D): the robot picks three blocks on the left
+of the table and places them on the right, one per 8.1 s cycle, while the human assists:
+(I) the human reaches in and places something near the robot's path while the robot keeps
+a safe approach velocity; (II) the human intercepts the robot carrying block 1, guides it
+(eq. 4) to a new place position ``p_g`` 6-10 cm beyond the planned one, lets go, and the
+robot places the block there (the controller keeps the re-plan offset until the gripper
+opens); (III) the human intercepts the robot carrying block 2 and takes it over by a twist
+(handover). Use ``UnifiedTaskController(**PickPlaceEnv.CONTROLLER_KWARGS)`` as nominal.
+""",
+    reward="``r = -‖p_e - p_d‖ + 1`` for each phase completed in the step.",
+    start="""
+Arm at the home pose plus noise, blocks at their pick positions, hand at (0.80, 0.05,
+0.35) m plus noise. Drawn from the seed: the phase-I reach point (±2 cm) and start time,
+and the phase-II goal offset.
+""",
+    episode_end="Never terminated (except divergence); truncated after 2500 steps (25 s).",
+    args="""
+| ``human`` | the three-phase assistant (seeded) | behaviour spec (see ``Track-v0``) |
+| ``trajectory`` | the pick-and-place cycles | callable ``t -> TaskReference`` |
+| ``hand_start`` | (0.80, 0.05, 0.35) m | hand start |
+""",
+    info="""``p_g``, ``phase_times`` (3,) s (NaN until done), ``phases_done``, ``completion_time``
+(time the last phase completed; NaN until all three), ``block_in_hand``.""",
+)
