@@ -45,7 +45,7 @@ SCENARIOS = {
     "hrc_gym/Track-v0": ("hrc_gym.envs.track:TrackEnv", 1000),
     "hrc_gym/Approach-v0": ("hrc_gym.envs.approach:ApproachEnv", 1000),
     "hrc_gym/HandGuide-v0": ("hrc_gym.envs.handguide:HandGuideEnv", 1200),
-    "hrc_gym/PickPlace-v0": ("hrc_gym.envs.pickplace:PickPlaceEnv", 2500),
+    "hrc_gym/PickPlace-v0": ("hrc_gym.envs.pickplace:PickPlaceEnv", 3600),
 }
 ENVS = SCENARIOS
 

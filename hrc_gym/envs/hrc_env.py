@@ -44,6 +44,11 @@ OBS_LAYOUT: tuple[tuple[str, int, str], ...] = (
     ("u_d", 1, "1 = close, 0 = open"),
 )
 OBS_DIM = sum(n for _, n, _ in OBS_LAYOUT)
+# The task schedule (trajectory clock) pauses from ‖F_h‖ >= PAUSE_FORCE (the paper's HRC-mode
+# threshold ε_F, N) until ‖F_h‖ < RESUME_FORCE: a guided robot must not, e.g., open its gripper
+# on schedule mid-guidance. The hysteresis matches the scenarios' CONTROLLER_KWARGS.
+PAUSE_FORCE = 3.0
+RESUME_FORCE = 0.3
 
 BehaviourSpec = HumanBehaviour | str | tuple | dict | Callable
 
@@ -119,6 +124,8 @@ class HRCEnv(MujocoEnv):
         self.monitor = SafetyMonitor(self.region)
         self.gripper = GripperLogic()
         self.t = 0.0
+        self.task_time = 0.0  # the task schedule's clock: paused during physical HRC
+        self._paused = False
         self._vel6 = np.zeros(6)
         self._meas = self._zero_measurement()
         self._cmd = HandCommand(p=self.hand_start, v=np.zeros(3), a=np.zeros(3))
@@ -186,6 +193,7 @@ class HRCEnv(MujocoEnv):
             r_h=self.contact.r_h,
             contact_force=float(forces.max()),
             in_contact_with=tuple(c for c, f in zip(names.CAPSULES, forces) if f > 0.0),
+            task_time=self.task_time,
         )
 
     # ------------------------------------------------------------------ gym API
@@ -197,6 +205,8 @@ class HRCEnv(MujocoEnv):
         d.qpos[ix.arm_qpos] = self.home_qpos + rng.uniform(-1, 1, 6) * self.reset_noise_scale
         d.qpos[ix.hand_qpos] = self.hand_start + rng.uniform(-1, 1, 3) * self.hand_start_noise
         self.t = 0.0
+        self.task_time = 0.0
+        self._paused = False
         self.grasp.reset()
         self.gripper.reset()
         ref = self.trajectory(0.0)
@@ -217,7 +227,7 @@ class HRCEnv(MujocoEnv):
     def step(self, action):
         tau = self._check_action(action)
         model, d, ix = self.model, self.data, self.ix
-        ref = self.trajectory(self.t)
+        ref = self.trajectory(self.task_time)
         u = self.gripper(ref.u, self._meas["T_h"], d.site_xmat[ix.ee_site].reshape(3, 3)[:, 2])
         self.grasp.update(u, hand_holding=self._cmd.holding)
         cmd = self.behaviour.command(self._human_context())
@@ -252,11 +262,15 @@ class HRCEnv(MujocoEnv):
             T_c += T_s / self.frame_skip
         d.xfrc_applied[:] = 0.0
         self.t += self.dt
+        f_h = float(np.linalg.norm(F_c + (cmd.force_ee if cmd.holding else 0.0)))
+        self._paused = f_h >= (RESUME_FORCE if self._paused else PAUSE_FORCE)
+        if not self._paused:
+            self.task_time += self.dt  # the schedule waits while the human physically interacts
         F_h = F_c + (cmd.force_ee if cmd.holding else 0.0)
         T_h = T_c + (cmd.torque_ee if cmd.holding else 0.0)
         self._meas = {"contact_forces": peak, "F_h": F_h, "T_h": T_h, "u": u}
         diverged = not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
-        ref_next = self.trajectory(self.t)
+        ref_next = self.trajectory(self.task_time)
         obs = self._get_obs(ref_next)
         reward = self._reward(ref_next)
         info = self._get_info(ref_next, diverged=diverged)
@@ -301,6 +315,7 @@ class HRCEnv(MujocoEnv):
             **safety,
             **self.scenario_info(),
             "time": self.t,
+            "task_time": self.task_time,
             "q": d.qpos[ix.arm_qpos].copy(),
             "qd": d.qvel[ix.arm_qvel].copy(),
             "q_fingers": d.qpos[ix.finger_qpos].copy(),

@@ -37,7 +37,7 @@ the box are clipped. Gravity is *not* compensated for you.
 INFO = """
 ## Info
 
-Every step: ``time``; arm ``q``, ``qd``; ``ee_pos``, ``ee_vel``, ``ee_rot``; the
+Every step: ``time``; ``task_time`` (the clock of ``p_d(t)``: it pauses from ``‖F_h‖ >= 3`` N until ``‖F_h‖ < 0.3`` N, so the schedule waits during physical HRC); arm ``q``, ``qd``; ``ee_pos``, ``ee_vel``, ``ee_rot``; the
 hand's true ``hand_pos``, ``hand_vel``, ``hand_acc``; ``distances`` (m, surface to
 surface, one per capsule in ``env.capsule_names``); ``contact_forces`` (N, peak
 normal force per capsule during the step) and ``contact_force`` (their max);

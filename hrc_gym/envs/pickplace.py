@@ -6,7 +6,7 @@ import numpy as np
 from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
 from hrc_gym.envs.hrc_env import HRCEnv
 from hrc_gym.envs.manual import manual
-from hrc_gym.human import Guide, Handover, Reach, Sequence, Still
+from hrc_gym.human import Guide, Handover, Reach, Sequence, Still, WaitForTask
 
 HOME_EE = np.array([0.45, 0.0, 0.30])
 BLOCKS_XY = np.array([[0.45, -0.25], [0.55, -0.35], [0.35, -0.35]])  # pick positions
@@ -14,7 +14,7 @@ TARGETS_XY = np.array([[0.45, 0.22], [0.55, 0.30], [0.35, 0.30]])  # planned pla
 Z_ABOVE, Z_GRASP, Z_PLACE, Z_BLOCK = 0.20, 0.03, 0.035, 0.02
 # One cycle (s): to above the block, descend, grasp, lift, carry, dwell above the target,
 # descend, release, ascend.
-SEGMENTS = (1.2, 0.6, 0.4, 0.6, 1.2, 2.5, 0.6, 0.4, 0.6)
+SEGMENTS = (2.0, 1.0, 0.5, 1.0, 2.0, 2.5, 1.0, 0.5, 1.0)
 T0 = 0.5
 CYCLE = sum(SEGMENTS)
 PLACE_TOL = 0.03  # m
@@ -68,10 +68,12 @@ class PickPlaceEnv(HRCEnv):
                 Reach(target=place, duration=1.2, start_time=float(rng.uniform(1.5, 2.0))),
                 Still(duration=1.0),
                 Reach(target=rest, duration=1.2),
-                Guide(goal=self.p_g, K_hp=200.0, tol=0.005, settle_time=1.0, approach_speed=0.3,
-                      start_time=c1 + carry_end - 0.8, retract_distance=0.15),
+                WaitForTask(
+                    task_time=c1 + carry_end - 1.0,
+                    behaviour=Guide(goal=self.p_g, K_hp=200.0, tol=0.005, settle_time=1.0, approach_speed=0.3, retract_distance=0.15),
+                ),
                 Reach(target=rest, duration=1.0),
-                Handover(torque=1.0, approach_speed=0.3, start_time=c2 + carry_end - 0.6),
+                WaitForTask(task_time=c2 + carry_end - 1.0, behaviour=Handover(torque=1.0, approach_speed=0.3)),
                 Reach(target=rest, duration=1.5),
                 Still(),
             ]
@@ -127,7 +129,7 @@ class PickPlaceEnv(HRCEnv):
 PickPlaceEnv.__doc__ = manual(
     description="""
 The application example of Shi & Hu (Sec. IV.D): the robot picks three blocks on the left
-of the table and places them on the right, one per 8.1 s cycle, while the human assists:
+of the table and places them on the right, one per 11.5 s cycle, while the human assists:
 (I) the human reaches in and places something near the robot's path while the robot keeps
 a safe approach velocity; (II) the human intercepts the robot carrying block 1, guides it
 (eq. 4) to a new place position ``p_g`` 6-10 cm beyond the planned one, lets go, and the
@@ -141,7 +143,7 @@ Arm at the home pose plus noise, blocks at their pick positions, hand at (0.80, 
 0.35) m plus noise. Drawn from the seed: the phase-I reach point (±2 cm) and start time,
 and the phase-II goal offset.
 """,
-    episode_end="Never terminated (except divergence); truncated after 2500 steps (25 s).",
+    episode_end="Never terminated (except divergence); truncated after 3600 steps (36 s).",
     args="""
 | ``human`` | the three-phase assistant (seeded) | behaviour spec (see ``Track-v0``) |
 | ``trajectory`` | the pick-and-place cycles | callable ``t -> TaskReference`` |

@@ -9,6 +9,7 @@ from hrc_gym.human.behaviours import (
     RandomReach,
     Reach,
     Sequence,
+    WaitForTask,
     Still,
     Trajectory,
 )
@@ -31,6 +32,7 @@ __all__ = [
     "Guide",
     "Handover",
     "Sequence",
+    "WaitForTask",
     "BEHAVIOURS",
     "make_behaviour",
 ]

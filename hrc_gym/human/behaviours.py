@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from hrc_gym.human.behaviours_contact import Approach, Guide, Handover
 from hrc_gym.human.behaviours_motion import PassBy, RandomReach, Reach, Still, Trajectory
-from hrc_gym.human.behaviours_sequence import Sequence
+from hrc_gym.human.behaviours_sequence import Sequence, WaitForTask
 
 __all__ = [
     "Still",
@@ -16,4 +16,5 @@ __all__ = [
     "Guide",
     "Handover",
     "Sequence",
+    "WaitForTask",
 ]

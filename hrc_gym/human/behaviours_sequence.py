@@ -10,7 +10,7 @@ import numpy as np
 from hrc_gym.human.behaviour import HumanBehaviour
 from hrc_gym.human.context import HandCommand, HumanContext
 
-__all__ = ["Sequence"]
+__all__ = ["Sequence", "WaitForTask"]
 
 
 class Sequence(HumanBehaviour):
@@ -63,3 +63,37 @@ class Sequence(HumanBehaviour):
 
     def __repr__(self) -> str:
         return f"Sequence(behaviours={list(self.behaviours)!r})"
+
+
+class WaitForTask(HumanBehaviour):
+    """Hold still until the robot's task clock (``ctx.task_time``) reaches ``task_time`` s,
+    then run ``behaviour`` (reset at that moment). A cooperative human times an intervention
+    by what the robot is doing (e.g. "when it carries the block"), not by the wall clock,
+    which the robot's schedule no longer follows once it has been paused by guidance."""
+
+    name: ClassVar[str] = "wait_for_task"
+
+    def __init__(self, *, task_time: float = 0.0, behaviour: object = "still") -> None:
+        from hrc_gym.human.registry import make_behaviour  # avoid an import cycle
+
+        self.task_time = float(task_time)
+        self.behaviour = make_behaviour(behaviour)
+        self.started = False
+
+    def reset(self, rng: np.random.Generator, ctx: HumanContext) -> None:
+        super().reset(rng, ctx)
+        self._rng = np.random.default_rng(int(rng.integers(0, 2**63 - 1)))
+        self._hold = ctx.p.copy()
+        self.started = False
+
+    def command(self, ctx: HumanContext) -> HandCommand:
+        if not self.started and ctx.task_time >= self.task_time:
+            self.behaviour.reset(self._rng, ctx)
+            self.started = True
+        if not self.started:
+            return HandCommand.hold(self._hold)
+        return self.behaviour.command(ctx)
+
+    @property
+    def done(self) -> bool:
+        return self.started and self.behaviour.done

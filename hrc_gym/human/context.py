@@ -42,6 +42,7 @@ class HumanContext:
     r_h: float  # hand sphere radius, m
     contact_force: float = 0.0  # max normal contact force hand-robot this step, N
     in_contact_with: tuple[str, ...] = ()  # capsules currently touching the hand
+    task_time: float = float("nan")  # the robot's task clock (s): where it is in its schedule
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__

@@ -16,6 +16,7 @@ from hrc_gym.human.behaviours import (
     RandomReach,
     Reach,
     Sequence,
+    WaitForTask,
     Still,
     Trajectory,
 )
@@ -24,7 +25,7 @@ __all__ = ["BEHAVIOURS", "BehaviourSpec", "make_behaviour", "behaviour_params"]
 
 BEHAVIOURS: dict[str, type[HumanBehaviour]] = {
     cls.name: cls
-    for cls in (Still, Reach, Approach, PassBy, RandomReach, Trajectory, Guide, Handover, Sequence)
+    for cls in (Still, Reach, Approach, PassBy, RandomReach, Trajectory, Guide, Handover, Sequence, WaitForTask)
 }
 
 BehaviourSpec = Union[
