@@ -48,10 +48,10 @@ class ApproachEnv(HRCEnv):
         )
 
     def scenario_reset(self, rng) -> None:
-        self._t_contact = np.nan
+        self._t_contact = np.inf
 
     def scenario_info(self) -> dict:
-        if np.isnan(self._t_contact) and self._meas["contact_forces"].max() > 0:
+        if np.isinf(self._t_contact) and self._meas["contact_forces"].max() > 0:
             self._t_contact = self.t
         return {"completion_time": self._t_contact}
 
@@ -78,5 +78,5 @@ reach time (2-2.4 s) and wait (1-1.5 s).
 | ``trajectory`` | the sweep | callable ``t -> TaskReference`` |
 | ``hand_start`` | (0.75, 0.30, 0.42) m | hand start |
 """,
-    info="``completion_time``: time of the first hand-robot contact (s; NaN before).",
+    info="``completion_time``: time of the first hand-robot contact (s; inf before).",
 )

@@ -42,14 +42,14 @@ class HandGuideEnv(HRCEnv):
         d.qpos[adr : adr + 3] = d.site_xpos[ix.ee_site]
         if not hasattr(self, "p_g"):
             self.p_g = HOME_EE + np.array([0.0, 0.1, 0.05])
-        self._t_done = np.nan
+        self._t_done = np.inf
 
     def _reward(self, ref) -> float:
         """``r = -‖p_e - p_g‖`` (m): how well the robot follows the human's guidance."""
         return -float(np.linalg.norm(self.data.site_xpos[self.ix.ee_site] - self.p_g))
 
     def scenario_info(self) -> dict:
-        if np.isnan(self._t_done) and self.grasp.in_hand is not None:
+        if np.isinf(self._t_done) and self.grasp.in_hand is not None:
             self._t_done = self.t
         return {
             "p_g": self.p_g.copy(),
@@ -81,5 +81,5 @@ start time (0.5-1 s) are drawn from the seed.
 | ``trajectory`` | hold the home pose, gripper closed | callable ``t -> TaskReference`` |
 | ``hand_start`` | (0.55, 0.35, 0.40) m | hand start |
 """,
-    info="``p_g`` (m), ``guiding_error`` ``‖p_e - p_g‖`` (m), ``block_in_hand``, ``completion_time`` (s, when the hand took the block; NaN before).",
+    info="``p_g`` (m), ``guiding_error`` ``‖p_e - p_g‖`` (m), ``block_in_hand``, ``completion_time`` (s, when the hand took the block; inf before).",
 )

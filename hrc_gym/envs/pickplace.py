@@ -87,7 +87,7 @@ class PickPlaceEnv(HRCEnv):
             d.qpos[adr + 3 : adr + 7] = (1.0, 0.0, 0.0, 0.0)
         if not hasattr(self, "p_g"):
             self.p_g = _at(TARGETS_XY[1] + [0.0, 0.08], Z_ABOVE)
-        self.phase_times = np.full(3, np.nan)
+        self.phase_times = np.full(3, np.inf)
 
     def _block_xy(self, i: int) -> tuple[np.ndarray, float]:
         p = self.data.xpos[self.ix.block_bodies[i]]
@@ -103,7 +103,7 @@ class PickPlaceEnv(HRCEnv):
             lambda: self.grasp.in_hand == 2,
         ]
         for k, ok in enumerate(checks):
-            if np.isnan(self.phase_times[k]) and ok():
+            if np.isinf(self.phase_times[k]) and ok():
                 self.phase_times[k] = self.t
                 new += 1
         return new
@@ -117,12 +117,12 @@ class PickPlaceEnv(HRCEnv):
         return super()._reward(ref) + float(self._update_phases())
 
     def scenario_info(self) -> dict:
-        done = int(np.sum(~np.isnan(self.phase_times)))
+        done = int(np.sum(np.isfinite(self.phase_times)))
         return {
-            "p_g": self.p_g.copy(),
+            "place_goal": self.p_g.copy(),
             "phase_times": self.phase_times.copy(),
             "phases_done": done,
-            "completion_time": float(np.nanmax(self.phase_times)) if done == 3 else np.nan,
+            "completion_time": float(self.phase_times.max()) if done == 3 else np.inf,
         }
 
 
@@ -149,6 +149,6 @@ and the phase-II goal offset.
 | ``trajectory`` | the pick-and-place cycles | callable ``t -> TaskReference`` |
 | ``hand_start`` | (0.80, 0.05, 0.35) m | hand start |
 """,
-    info="""``p_g``, ``phase_times`` (3,) s (NaN until done), ``phases_done``, ``completion_time``
-(time the last phase completed; NaN until all three), ``block_in_hand``.""",
+    info="""``place_goal`` (the phase-II guiding goal, m), ``phase_times`` (3,) s (inf until done), ``phases_done``, ``completion_time``
+(time the last phase completed; inf until all three), ``block_in_hand``.""",
 )
