@@ -126,6 +126,7 @@ class HRCEnv(MujocoEnv):
         self.t = 0.0
         self.task_time = 0.0  # the task schedule's clock: paused during physical HRC
         self._paused = False
+        self._grip_suspended = False
         self._vel6 = np.zeros(6)
         self._meas = self._zero_measurement()
         self._cmd = HandCommand(p=self.hand_start, v=np.zeros(3), a=np.zeros(3))
@@ -207,6 +208,7 @@ class HRCEnv(MujocoEnv):
         self.t = 0.0
         self.task_time = 0.0
         self._paused = False
+        self._grip_suspended = False
         self.grasp.reset()
         self.gripper.reset()
         ref = self.trajectory(0.0)
@@ -232,7 +234,14 @@ class HRCEnv(MujocoEnv):
         self.grasp.update(u, hand_holding=self._cmd.holding)
         cmd = self.behaviour.command(self._human_context())
         self._cmd = cmd
-        self.contact.set_enabled(ix.gripper_capsule, not cmd.holding)
+        # The sphere-gripper contact is off while the hand holds the EE, and stays off after it
+        # lets go until the two have separated (re-enabling it while they overlap would fire a
+        # spurious penetration spring).
+        if cmd.holding:
+            self._grip_suspended = True
+        elif self._grip_suspended and self.contact.closest_points()[0][ix.gripper_capsule] > 0.0:
+            self._grip_suspended = False
+        self.contact.set_enabled(ix.gripper_capsule, not self._grip_suspended)
         d.ctrl[ix.arm_act] = tau
         peak = np.zeros(len(names.CAPSULES))
         h = self._physics_dt

@@ -398,3 +398,18 @@ def test_sequence_deterministic_with_random_child():
 def test_command_before_reset_raises():
     with pytest.raises(RuntimeError, match="before reset"):
         Reach().command(make_ctx())
+
+
+def test_wait_for_task_holds_until_the_robot_task_clock():
+    from dataclasses import replace
+
+    from hrc_gym.human import Reach, WaitForTask
+
+    beh = WaitForTask(task_time=2.0, behaviour=Reach(target=[0.5, 0.0, 0.5], duration=1.0))
+    c0 = replace(make_ctx(t=0.0), task_time=0.0)
+    beh.reset(np.random.default_rng(0), c0)
+    held = beh.command(replace(make_ctx(t=5.0), task_time=1.5))
+    np.testing.assert_allclose(held.p, c0.p)  # the wall clock is past 2 s, the task clock is not
+    assert not beh.started
+    beh.command(replace(make_ctx(t=5.1), task_time=2.0))
+    assert beh.started and not beh.done

@@ -12,7 +12,7 @@ from hrc_gym.human import (
 )
 
 EXPECTED = {"still", "reach", "approach", "pass_by", "random_reach", "callable", "guide",
-            "handover", "sequence"}
+            "handover", "sequence", "wait_for_task"}
 
 
 def test_registry_names_match_classes():
