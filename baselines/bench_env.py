@@ -38,10 +38,11 @@ def main() -> None:
     for _ in range(args.steps):
         env.step(tau)
     bare = args.steps / (time.perf_counter() - t0)
-    q = np.array(info["q"])
+    rng = np.random.default_rng(0)
+    states = [(rng.uniform(-2, 2, 6), rng.uniform(-1, 1, 6)) for _ in range(args.steps)]  # no memo hits
     t0 = time.perf_counter()
-    for _ in range(args.steps):
-        robot.compute(q, np.ones(6))
+    for q, qd in states:
+        robot.compute(q, qd)
     compute_us = (time.perf_counter() - t0) / args.steps * 1e6
     res = {
         "physics_only_control_steps_per_s": physics,
