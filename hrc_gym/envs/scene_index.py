@@ -70,6 +70,4 @@ class SceneIndex:
             [_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, f"grasp_{b}") for b in self.blocks], dtype=int
         )
         self.hand_welds = np.array([_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, f"hand_{b}") for b in self.blocks], dtype=int)
-        fl = [_id(model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in ("finger_left_pad", "finger_right_pad")]
-        self.finger_pads = np.array(fl)
         self.finger_range = model.jnt_range[fingers[0]].copy()

@@ -7,6 +7,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from hrc_gym.control.trajectory import min_jerk as _min_jerk
+
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.human.context import HandCommand, HumanContext
 
@@ -75,18 +77,12 @@ def min_jerk(
     """Minimum-jerk point-to-point move (quintic 10-15-6), at ``tau`` s after its start.
 
     Returns exact (p, v, a); holds ``p0`` before the start and ``p1`` after ``duration``.
-    Peak speed is ``1.875 |p1 - p0| / duration``.
+    Peak speed is ``1.875 |p1 - p0| / duration``. (The profile itself is
+    :func:`hrc_gym.control.trajectory.min_jerk`, shared with the robot's trajectories.)
     """
-    delta = p1 - p0
-    if duration <= 0.0 or tau >= duration:
-        return p1.copy(), np.zeros(3), np.zeros(3)
-    if tau <= 0.0:
-        return p0.copy(), np.zeros(3), np.zeros(3)
-    x = tau / duration
-    s = x**3 * (10.0 - 15.0 * x + 6.0 * x * x)
-    ds = 30.0 * x * x * (1.0 - x) ** 2 / duration
-    dds = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) / duration**2
-    return p0 + s * delta, ds * delta, dds * delta
+    if duration <= 0.0:
+        return np.array(p1, dtype=float), np.zeros(3), np.zeros(3)
+    return _min_jerk(p0, p1, tau, duration)
 
 
 def closest_point_on_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:

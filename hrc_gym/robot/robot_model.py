@@ -55,11 +55,6 @@ class RobotState:
     cap_jac: np.ndarray  # (K, 2, 3, n)
     cap_dJdq: np.ndarray  # (K, 2, 3) classical acceleration at q̈ = 0, m/s^2
 
-    @property
-    def passive(self) -> np.ndarray:
-        """Joint friction torque ``-D q̇`` acting on the arm (N m)."""
-        return -self.damping * self.qd
-
 
 class RobotModel:
     """Pinocchio dynamics of the arm described by an MJCF file.
@@ -117,7 +112,6 @@ class RobotModel:
         self._bare_inertia = self.model.inertias[self._tcp_joint].copy()
         self.payload = 0.0
         self._last_state: RobotState | None = None
-        self._zero_a = np.zeros(self.model.nv)
 
     @property
     def n_capsules(self) -> int:

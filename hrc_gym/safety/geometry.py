@@ -49,7 +49,6 @@ __all__ = [
     "t_dot",
     "distance_rate",
     "distance_accel",
-    "segment_kinematics",
 ]
 
 def _dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -98,18 +97,7 @@ def _radii(r, N: int) -> np.ndarray:
     return np.ascontiguousarray(np.broadcast_to(r, (N,)))
 
 
-def _ready(xs, N: int) -> bool:
-    return all(
-        type(x) is np.ndarray and x.shape == (N, 3) and x.dtype == np.float64 and x.flags.c_contiguous for x in xs
-    )
-
-
 def _kin(p, a, b, p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot, r_r, r_h):
-    if type(p) is np.ndarray and p.ndim == 2:
-        N = p.shape[0]
-        vecs = (p, a, b, p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot)
-        if _ready(vecs, N) and type(r_r) is np.ndarray and r_r.shape == (N,) and type(r_h) is np.ndarray and r_h.shape == (N,):
-            return pair_kinematics(p, p_dot, p_ddot, a, a_dot, a_ddot, b, b_dot, b_ddot, r_r, r_h)  # hot path
     P, A, B = _arr(p), _arr(a), _arr(b)
     N = max(P.shape[0], A.shape[0], B.shape[0])
     P, A, B = (np.ascontiguousarray(np.broadcast_to(x, (N, 3))) for x in (P, A, B))
@@ -145,13 +133,6 @@ def segment_distance_batch(p, a, b, r_r, r_h) -> SegmentDistance:
     """Vectorised eq. (5) over ``N`` pairs: ``p, a, b`` of shape ``(N, 3)``."""
     t, rho, n, d, clamped = _closest(np.atleast_2d(p), np.atleast_2d(a), np.atleast_2d(b), r_r, r_h)
     return SegmentDistance(t, rho, n, d, clamped)
-
-
-def segment_kinematics(p, a, b, p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot, r_r, r_h):
-    """Everything at once for ``N`` pairs (the filter's hot path): returns
-    ``(SegmentDistance, v, d_ddot)`` with ``v`` of eq. (6) and ``d_ddot`` as in the module doc."""
-    t, rho, n, d, clamped, v, _, ddot = _kin(p, a, b, p_dot, a_dot, b_dot, p_ddot, a_ddot, b_ddot, r_r, r_h)
-    return SegmentDistance(t, rho, n, d, clamped), v, ddot
 
 
 def _as_out(x):
