@@ -1,14 +1,15 @@
 """hrc_gym: Gymnasium environments for benchmarking the safety of human-robot collaboration.
 
-``import hrc_gym`` registers the environments (namespace ``hrc_gym``)::
+``import hrc_gym`` registers the environments (namespace ``hrc_gym``): ``Track-v0``,
+``Approach-v0``, ``HandGuide-v0``, ``PickPlace-v0``::
 
     import gymnasium as gym, hrc_gym
-    env = gym.make("hrc_gym/Track-v0")
+    env = gym.make("hrc_gym/Approach-v0", safety_filter="tvzcbf")
 """
-from hrc_gym.registration import ENVS, register_envs
+from hrc_gym.registration import ENVS, SCENARIOS, register_envs
 
 __version__ = "0.1.0"
 
 register_envs()
 
-__all__ = ["ENVS", "__version__", "register_envs"]
+__all__ = ["ENVS", "SCENARIOS", "__version__", "register_envs"]
