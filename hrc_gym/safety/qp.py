@@ -262,7 +262,10 @@ class QPSolver:
             return None
         return sol[:n] if np.all(np.isfinite(sol)) else None
 
-    def solve(self, problem: QPProblem, fallback: np.ndarray) -> QPResult:
+    def solve(self, problem: QPProblem, fallback: np.ndarray, hint: np.ndarray | None = None) -> QPResult:
+        """``hint``: optional minimiser of the objective under the equality rows and the box
+        alone (e.g. the nominal torque of a filter); if it satisfies every row it is returned
+        as the optimum (stage 0 without a KKT solve)."""
         t0 = time.perf_counter()
         pb, n, tol = problem, problem.n, self.tol
         if n != self.n:
@@ -274,7 +277,9 @@ class QPSolver:
                 return self._fallback(problem, fallback, t0, "non-finite problem data")
         # 0. no active inequality: the equality-constrained minimiser, if it satisfies the
         #    rows and the box, is the optimum (convex QP); no solver call needed.
-        x0 = self._unconstrained(pb) if self.shortcut else None
+        x0 = None
+        if self.shortcut:
+            x0 = np.asarray(hint, dtype=float) if hint is not None else self._unconstrained(pb)
         chk = _check(pb, x0, n, tol) if x0 is not None else None
         if chk is not None and np.array_equal(chk[0], x0) and not chk[2].size and not chk[4].size:
             return QPResult(chk[0], "optimal", np.maximum(chk[1], 0.0), _max(chk[3]),

@@ -142,7 +142,9 @@ class SafetyFilter(gym.Wrapper):
         mode, P, q, eq = self._objective(tau_nom, ctx)
         prob = problem(P, q, ineq=(rows,), eq=eq, lb=-self.robot.tau_max, ub=self.robot.tau_max)
         brake = s.bias + s.damping * s.qd - s.M @ (BRAKE_GAIN * s.qd)
-        res = self.qp.solve(prob, fallback=brake)
+        # The nominal torque minimises the objective without the safety rows (exactly, for
+        # "task"/"joint"; for "paper" it is the controller's eq. (33) optimum): stage 0 hint.
+        res = self.qp.solve(prob, fallback=brake, hint=tau_nom)
         t3 = time.perf_counter()
         self.last_problem, self.last_result = prob, res
         tau = res.x
