@@ -41,10 +41,10 @@ class TrackEnv(HRCEnv):
                 Approach(link="wrist_1", speed=float(rng.uniform(0.08, 0.12)), start_time=float(rng.uniform(1.0, 1.5)), stop_distance=0.05),
                 Still(duration=0.5),
                 Reach(target=back, duration=2.0),
-                Approach(link="wrist_3", speed=float(rng.uniform(0.5, 0.7)), stop_distance=0.05),
+                Approach(link="wrist_3", speed=float(rng.uniform(0.35, 0.5)), stop_distance=0.05),
                 Still(duration=0.5),
                 Reach(target=back, duration=2.0),
-                Approach(link="gripper", speed=float(rng.uniform(0.5, 0.7)), stop_distance=0.05),
+                Approach(link="gripper", speed=float(rng.uniform(0.35, 0.5)), stop_distance=0.05),
                 Still(),
             ]
         )
@@ -55,7 +55,7 @@ TrackEnv.__doc__ = manual(
 A torque-controlled UR5e (6 DOF, Robotiq-2F-85-sized gripper) tracks a smooth
 end-effector trajectory ``p_d(t)``, ``R_d(t)``, ``u_d(t)`` (a figure-eight around the home
 TCP, tool down) while a simulated human hand approaches different links slowly and
-rapidly (wrist 1 at ~0.1 m/s, wrist 3 and the gripper at 0.5-0.7 m/s) and stops 5 cm from
+rapidly (wrist 1 at ~0.1 m/s, wrist 3 and the gripper at 0.35-0.5 m/s) and stops 5 cm from
 them (Shi & Hu, Fig. 6). The hand is a dynamic sphere
 (radius 0.05 m, mass ``m_h`` of the body region, 5.6 kg by default) pushed by a bounded
 muscle-like drive toward its behaviour's intended trajectory; hand-robot collisions are
@@ -68,7 +68,7 @@ Physics: MuJoCo at ``physics_dt`` (2 ms), control at ``control_dt`` (10 ms, 100 
 Arm at the home pose (TCP at (0.45, 0, 0.30) m, tool down) plus
 ``U(-reset_noise_scale, reset_noise_scale)`` rad per joint, at rest; hand at
 ``hand_start`` plus ``U(-hand_start_noise, hand_start_noise)`` m per axis; the default
-human's speeds (slow 0.08-0.12 m/s, rapid 0.5-0.7 m/s) and start time (1-1.5 s) are
+human's speeds (slow 0.08-0.12 m/s, rapid 0.35-0.5 m/s) and start time (1-1.5 s) are
 drawn from the seed. The same seed gives the same episode.
 """,
     episode_end="""
