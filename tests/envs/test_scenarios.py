@@ -60,8 +60,6 @@ def test_make_vec_and_subproc_vec_env():
 
 def test_scenario_kwargs_and_sensing_options():
     env = gym.make("hrc_gym/Approach-v0", safety_filter="tvzcbf", sensing_latency=2, sensing_noise=0.01)
-    f = env.unwrapped
-    assert f.spec is None or True
     wrapper = env
     while not hasattr(wrapper, "tracker"):
         wrapper = wrapper.env

@@ -306,4 +306,5 @@ def test_stage0_shortcut_matches_the_backend_and_skips_it():
     np.testing.assert_allclose(r.x, slow.solve(inactive, np.zeros(N)).x, atol=1e-7)
     # with an active row the backend is used
     r2 = fast.solve(pb, np.zeros(N))
-    assert calls  # spy returned nothing: falls to relaxed/fallback, but it was called
+    assert calls  # an active row: the backend was called (the spy returns nothing -> fallback)
+    assert r2.status == "fallback"
