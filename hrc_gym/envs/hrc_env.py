@@ -271,12 +271,11 @@ class HRCEnv(MujocoEnv):
             T_c += T_s / self.frame_skip
         d.xfrc_applied[:] = 0.0
         self.t += self.dt
-        f_h = float(np.linalg.norm(F_c + (cmd.force_ee if cmd.holding else 0.0)))
-        self._paused = f_h >= (RESUME_FORCE if self._paused else PAUSE_FORCE)
-        if not self._paused:
-            self.task_time += self.dt  # the schedule waits while the human physically interacts
         F_h = F_c + (cmd.force_ee if cmd.holding else 0.0)
         T_h = T_c + (cmd.torque_ee if cmd.holding else 0.0)
+        self._paused = float(np.linalg.norm(F_h)) >= (RESUME_FORCE if self._paused else PAUSE_FORCE)
+        if not self._paused:
+            self.task_time += self.dt  # the schedule waits while the human physically interacts
         self._meas = {"contact_forces": peak, "F_h": F_h, "T_h": T_h, "u": u}
         diverged = not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
         ref_next = self.trajectory(self.task_time)
