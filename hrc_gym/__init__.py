@@ -6,10 +6,10 @@
     import gymnasium as gym, hrc_gym
     env = gym.make("hrc_gym/Approach-v0", safety_filter="tvzcbf")
 """
-from hrc_gym.registration import ENVS, SCENARIOS, register_envs
+from hrc_gym.registration import SCENARIOS, register_envs
 
 __version__ = "0.1.0"
 
 register_envs()
 
-__all__ = ["ENVS", "SCENARIOS", "__version__", "register_envs"]
+__all__ = ["SCENARIOS", "__version__", "register_envs"]

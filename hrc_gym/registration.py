@@ -47,7 +47,6 @@ SCENARIOS = {
     "hrc_gym/HandGuide-v0": ("hrc_gym.envs.handguide:HandGuideEnv", 1200),
     "hrc_gym/PickPlace-v0": ("hrc_gym.envs.pickplace:PickPlaceEnv", 3600),
 }
-ENVS = SCENARIOS
 
 
 def scenario_class(env_id: str) -> type:

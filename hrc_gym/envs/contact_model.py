@@ -90,9 +90,10 @@ class HandContactModel:
         surface = c - ix.capsule_radii[:, None] * n
         return dist, n, surface
 
-    def near(self) -> np.ndarray:
-        """Indices of the capsules within :data:`NEAR_CONTACT` of the hand."""
-        dist, _, _ = self.closest_points()
+    @staticmethod
+    def near(dist: np.ndarray) -> np.ndarray:
+        """Indices of the capsules whose distance ``dist`` (from :meth:`closest_points`) is
+        within :data:`NEAR_CONTACT` of the hand."""
         return np.flatnonzero(dist < NEAR_CONTACT)
 
     def update(self, near: np.ndarray) -> None:

@@ -14,6 +14,7 @@ from typing import Any, Callable
 import mujoco
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
 from hrc_gym.assets import asset_path
@@ -106,7 +107,7 @@ class HRCEnv(MujocoEnv):
         self.trajectory = self.default_trajectory() if trajectory is None else trajectory
         # human=None: the scenario's own (seeded, randomised) behaviour, drawn at every reset.
         self._human_spec = human
-        self.behaviour = make_behaviour(human) if human is not None else self.scenario_human(np.random.default_rng(0))
+        self.behaviour: HumanBehaviour | None = make_behaviour(human) if human is not None else None  # drawn at reset
         self.home_qpos = np.asarray(self.HOME_QPOS, dtype=float).copy()
         self.hand_start = np.asarray(self.HAND_START if hand_start is None else hand_start, dtype=float).copy()
         if self.home_qpos.shape != (6,) or self.hand_start.shape != (3,):
@@ -227,6 +228,8 @@ class HRCEnv(MujocoEnv):
         return self._get_obs(ref), self._get_info(ref, diverged=False)
 
     def step(self, action):
+        if self.behaviour is None:
+            raise ResetNeeded("call reset() before step(): the scenario's human is drawn at reset")
         tau = self._check_action(action)
         model, d, ix = self.model, self.data, self.ix
         ref = self.trajectory(self.task_time)
@@ -237,16 +240,17 @@ class HRCEnv(MujocoEnv):
         # The sphere-gripper contact is off while the hand holds the EE, and stays off after it
         # lets go until the two have separated (re-enabling it while they overlap would fire a
         # spurious penetration spring).
+        dist = self.contact.closest_points()[0]
         if cmd.holding:
             self._grip_suspended = True
-        elif self._grip_suspended and self.contact.closest_points()[0][ix.gripper_capsule] > 0.0:
+        elif self._grip_suspended and dist[ix.gripper_capsule] > 0.0:
             self._grip_suspended = False
         self.contact.set_enabled(ix.gripper_capsule, not self._grip_suspended)
         d.ctrl[ix.arm_act] = tau
         peak = np.zeros(len(names.CAPSULES))
         h = self._physics_dt
         F_c, T_c = np.zeros(3), np.zeros(3)
-        near = self.contact.near()
+        near = self.contact.near(dist)
         for s in range(self.frame_skip):
             ts = s * h
             f_hand = self.drive.force_raw(
@@ -316,7 +320,6 @@ class HRCEnv(MujocoEnv):
 
     def _get_info(self, ref: TaskReference, diverged: bool) -> dict[str, Any]:
         d, ix = self.data, self.ix
-        dist, _, _ = self.contact.closest_points()
         forces = self._meas["contact_forces"]
         safety = self.monitor.evaluate(self.model, d, ix, self.contact.r_h, forces)
         return {
@@ -336,7 +339,7 @@ class HRCEnv(MujocoEnv):
             "hand_acc": d.qacc[ix.hand_qvel].copy(),
             "hand_target": self._cmd.p.copy(),
             "hand_holding": bool(self._cmd.holding),
-            "distances": dist,
+
             "contact_forces": forces.copy(),
             "contact_force": float(forces.max()),
             "F_h": self._meas["F_h"].copy(),

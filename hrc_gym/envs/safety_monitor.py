@@ -47,6 +47,7 @@ class SafetyMonitor:
         over_force = float(peak_forces.max()) > self.region.F_c
         violated = bool(np.any(margin < -self.v_tol) or over_force)
         return {
+            "distances": sd.d,
             "approach_velocity": v,
             "v_bar": v_bar,
             "safety_margin": float(margin.min()),

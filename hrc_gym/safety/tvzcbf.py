@@ -39,20 +39,17 @@ class TVZCBFSet(ZeroingBarrier):
         self.capsule_radii = np.asarray(capsule_radii, dtype=float)
         if self.capsule_radii.shape != (len(self.capsule_names),):
             raise ValueError("one radius per capsule is required")
-        self._pairs_for: dict[int, tuple[np.ndarray, np.ndarray, tuple[str, ...]]] = {}
+        self._labels_for: dict[int, tuple[str, ...]] = {}
 
-    def _pairs(self, S: int):
-        if S not in self._pairs_for:
-            K = len(self.capsule_names)
-            k_idx = np.repeat(np.arange(K), S)
-            s_idx = np.tile(np.arange(S), K)
-            labels = tuple(c if S == 1 else f"{c}@{s}" for c in self.capsule_names for s in range(S))
-            self._pairs_for[S] = (k_idx, s_idx, labels)
-        return self._pairs_for[S]
+    def _labels(self, S: int) -> tuple[str, ...]:
+        """Row labels, row ``k * S + s`` for capsule ``k`` and sphere ``s``."""
+        if S not in self._labels_for:
+            self._labels_for[S] = tuple(c if S == 1 else f"{c}@{s}" for c in self.capsule_names for s in range(S))
+        return self._labels_for[S]
 
     def terms(self, ctx: SafetyContext):
         rs, hands = ctx.robot, ctx.hands
-        _, _, labels = self._pairs(hands.n)
+        labels = self._labels(hands.n)
         N = len(labels)
         # End-point accelerations at τ = 0: J q̈_0 + J̇ q̇, shape (K, 2, 3).
         acc0 = rs.cap_jac @ ctx.qdd0 + rs.cap_dJdq

@@ -6,7 +6,7 @@ import pytest
 from hrc_gym.control.orientation_set import OrientationSet, orientation_error, quat_from_matrix
 from hrc_gym.control.task_set import TaskSet
 from hrc_gym.robot import RobotModel, names
-from hrc_gym.safety.context import HumanSpheres, SafetyContext
+from hrc_gym.safety.context import SafetyContext
 from tests.safety.sim_fd import rigid_arm, site_state
 
 Q0 = np.array([-0.3007, -1.7129, 1.8115, -1.6694, -1.5708, -1.8715])
@@ -39,15 +39,21 @@ def _simulate(m, d, tau, F, T, n, fn):
     return out
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_task_rows_give_the_ee_acceleration_error(seed):
+def _random_start(seed, dt, f_max, tau_dev):
+    """Rigid arm near the home pose with random q, q̇, human wrench and torque."""
     robot = RobotModel()
-    m, d = rigid_arm(dt=1e-5)
+    m, d = rigid_arm(dt=dt)
     rng = np.random.default_rng(seed)
     d.qpos[:6] = Q0 + rng.uniform(-0.3, 0.3, 6)
     d.qvel[:6] = rng.uniform(-0.8, 0.8, 6)
-    F, T = rng.uniform(-20, 20, 3), rng.uniform(-1, 1, 3)
-    tau = robot.gravity(d.qpos[:6].copy()) + rng.uniform(-5, 5, 6)
+    F, T = rng.uniform(-f_max, f_max, 3), rng.uniform(-1, 1, 3)
+    tau = robot.gravity(d.qpos[:6].copy()) + rng.uniform(-tau_dev, tau_dev, 6)
+    return robot, m, d, rng, F, T, tau
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_task_rows_give_the_ee_acceleration_error(seed):
+    robot, m, d, rng, F, T, tau = _random_start(seed, 1e-5, 20, 5)
     c0, c1, c2 = rng.normal(size=3) * 0.1, rng.normal(size=3) * 0.2, rng.normal(size=3)
     p_d = lambda t: (c0 + c1 * t + 0.5 * c2 * t * t, c1 + c2 * t, c2)  # noqa: E731
     task = TaskSet()
@@ -55,7 +61,7 @@ def test_task_rows_give_the_ee_acceleration_error(seed):
     def sample(t):
         p, v = site_state(m, d, names.EE_SITE)
         s = robot.compute(d.qpos[:6].copy(), d.qvel[:6].copy())
-        ctx = SafetyContext.build(s, F, T, HumanSpheres.one(np.ones(3), np.zeros(3), np.zeros(3), 0.05))
+        ctx = SafetyContext.build(s, F, T)
         rows = task.rows(ctx, *p_d(t))
         return p, v, rows.residual(tau), rows.info["e"], rows.info["e_dot"]
 
@@ -70,13 +76,7 @@ def test_task_rows_give_the_ee_acceleration_error(seed):
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_orientation_rows_predict_the_error_dynamics(seed):
-    robot = RobotModel()
-    m, d = rigid_arm(dt=1e-4)
-    rng = np.random.default_rng(seed)
-    d.qpos[:6] = Q0 + rng.uniform(-0.3, 0.3, 6)
-    d.qvel[:6] = rng.uniform(-0.8, 0.8, 6)
-    F, T = rng.uniform(-10, 10, 3), rng.uniform(-1, 1, 3)
-    tau = robot.gravity(d.qpos[:6].copy()) + rng.uniform(-3, 3, 6)
+    robot, m, d, rng, F, T, tau = _random_start(seed, 1e-4, 10, 3)
     mujoco.mj_forward(m, d)
     R0 = _rot(rng.normal(size=3), 0.4) @ d.site(names.EE_SITE).xmat.reshape(3, 3)  # ~0.4 rad off
     w_d = rng.normal(size=3) * 0.5
@@ -86,7 +86,7 @@ def test_orientation_rows_predict_the_error_dynamics(seed):
     def sample(t):
         R_e = d.site(names.EE_SITE).xmat.reshape(3, 3).copy()
         s = robot.compute(d.qpos[:6].copy(), d.qvel[:6].copy())
-        ctx = SafetyContext.build(s, F, T, HumanSpheres.one(np.ones(3), np.zeros(3), np.zeros(3), 0.05))
+        ctx = SafetyContext.build(s, F, T)
         rows = orient.rows(ctx, R_d(t), w_d, np.zeros(3))
         return orientation_error(R_e, R_d(t)), rows.residual(tau), rows.info["e_o"], rows.info["e_o_dot"]
 

@@ -34,7 +34,7 @@ def _free_impact(capsule: str, speed: float, k_region: str = "hand"):
     m_e = 1.0 / (1.0 / m_h + 1.0 / m_r)
     peak = 0.0
     for _ in range(int(0.2 / m.opt.timestep)):
-        env.contact.update(env.contact.near())
+        env.contact.update(env.contact.near(env.contact.closest_points()[0]))
         mujoco.mj_step(m, d)
         per_cap, _, _ = env.contact.measure()
         peak = max(peak, per_cap[kc])
