@@ -40,7 +40,7 @@ from hrc_gym.robot import RobotModel
 from hrc_gym.safety.assemble import least_squares, problem
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
-from hrc_gym.safety.qp import QPResult, QPSolver
+from hrc_gym.safety.qp import QPProblem, QPResult, QPSolver
 
 REPLAN_MODES = ("offset", "return")
 
@@ -57,6 +57,7 @@ class ControllerStep:
     v_d: np.ndarray
     a_d: np.ndarray
     mode: int
+    problem: QPProblem  # eq. (33): the objective of eq. (30) and T_c, without safety rows
     result: QPResult
 
 
@@ -150,5 +151,5 @@ class UnifiedTaskController:
         prob = problem(P, q, ineq=(), eq=(orient,), lb=-r.tau_max, ub=r.tau_max)
         fallback = s.bias + s.damping * s.qd  # hold still against gravity if even the QP fails
         res = self.qp.solve(prob, fallback=fallback)
-        self.last = ControllerStep(res.x, ctx, task, orient, p_d, v_d, a_d, self.mode, res)
+        self.last = ControllerStep(res.x, ctx, task, orient, p_d, v_d, a_d, self.mode, prob, res)
         return res.x.copy()

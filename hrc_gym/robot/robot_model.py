@@ -23,9 +23,51 @@ import pinocchio as pin
 
 from hrc_gym.assets import asset_path
 from hrc_gym.robot import names
-from hrc_gym.robot.point_kernel import empty_outputs, point_kinematics
+from hrc_gym.robot.arm_kernel import arm_state, joint_placements
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def _bytes(x) -> bytes | None:
+    """Memo key of one input: its float64 bytes (``None`` stays ``None``)."""
+    if x is None:
+        return None
+    if type(x) is not np.ndarray or x.dtype != np.float64:
+        x = np.asarray(x, dtype=np.float64)
+    return x.tobytes()
+
+
+_AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
+
+
+def _chain(model: pin.Model, n: int):
+    """Parents, constant joint placements and unit axes of the first ``n`` (revolute) joints,
+    in the form of :func:`~hrc_gym.robot.arm_kernel.joint_placements`; checked against
+    Pinocchio's own forward kinematics at a random configuration."""
+    axis = np.zeros((n, 3))
+    for j in range(1, n + 1):
+        kind = model.joints[j].shortname()
+        if kind in _AXES:
+            axis[j - 1] = _AXES[kind]
+        elif kind == "JointModelRevoluteUnaligned":
+            axis[j - 1] = model.joints[j].extract().axis
+        else:
+            raise ValueError(f"arm joint {model.names[j]!r} is {kind}; only revolute arm joints are supported")
+    parent = np.array([model.parents[j] for j in range(1, n + 1)], dtype=np.int64)
+    if np.any(parent >= np.arange(1, n + 1)):
+        raise ValueError("arm joints must be ordered parent before child")
+    R0 = np.array([model.jointPlacements[j].rotation for j in range(1, n + 1)])
+    t0 = np.array([model.jointPlacements[j].translation for j in range(1, n + 1)])
+    q = np.random.default_rng(0).uniform(-np.pi, np.pi, model.nq)
+    data = model.createData()
+    pin.forwardKinematics(model, data, q)
+    R, o = np.empty((n, 3, 3)), np.empty((n, 3))
+    joint_placements(q[:n], parent, R0, t0, axis, R, o)
+    ref = [data.oMi[j] for j in range(1, n + 1)]
+    err = max(np.abs(R - np.array([X.rotation for X in ref])).max(), np.abs(o - np.array([X.translation for X in ref])).max())
+    if not err < 1e-9:
+        raise ValueError(f"compiled joint placements disagree with Pinocchio by {err:.3g}")
+    return parent, R0, t0, axis
 
 
 @dataclass
@@ -40,8 +82,10 @@ class RobotState:
     q: np.ndarray  # (n,) rad
     qd: np.ndarray  # (n,) rad/s
     M: np.ndarray  # (n, n) inertia matrix incl. armature, kg m^2
+    Minv: np.ndarray  # (n, n) M^-1
+    qdd_free: np.ndarray  # (n,) -M^-1 (C q̇ + G + D q̇): joint acceleration at τ = 0, no external wrench, rad/s^2
     bias: np.ndarray  # (n,) C(q, q̇) q̇ + G(q), N m
-    damping: np.ndarray  # (n,) joint viscous friction coefficients, N m s/rad
+    damping: np.ndarray  # (n,) joint viscous friction coefficients, N m s/rad (shared, read-only)
     ee_pos: np.ndarray  # (3,) p_e, m
     ee_rot: np.ndarray  # (3, 3) R_e
     ee_vel: np.ndarray  # (3,) ṗ_e, m/s
@@ -77,6 +121,9 @@ class RobotModel:
         if not np.array_equal(self._arm_idx, np.arange(self.n)):
             raise ValueError("the arm joints must be the first joints of the model")
         self.n_extra = self.model.nv - self.n
+        if self.model.nq != self.model.nv:
+            raise ValueError(f"{path}: only 1-DOF joints are supported (nq = {self.model.nq}, nv = {self.model.nv})")
+        self._zero_extra = np.zeros(self.n_extra)
         # Geometry and limits read from the same file through MuJoCo's compiler.
         mj = mujoco.MjModel.from_xml_path(str(path))
         self.capsule_names: tuple[str, ...] = tuple(
@@ -88,23 +135,23 @@ class RobotModel:
         self.q_max = np.array([mj.joint(j).range[1] for j in names.ARM_JOINTS])
         self.damping = np.array(self.model.damping[: self.n])
         self._ee_fid = self.model.getFrameId(names.EE_SITE)
-        # Every point the safety layer needs (TCP first, then the capsule ends) as
-        # (parent joint, local position); the arm is a serial chain, so the Jacobian of a
-        # point on joint j's body uses columns 0..j-1.
-        fids = [self._ee_fid] + [
-            self.model.getFrameId(s) for c in self.capsule_names for s in names.capsule_sites(c)
-        ]
-        frames = [self.model.frames[f] for f in fids]
-        self._pt_joint = np.array([f.parentJoint for f in frames])
-        if self._pt_joint.max() > self.n:
+        # Every point the safety layer needs (TCP, then the capsule ends) as (parent joint,
+        # local position); the arm is a serial chain, so the Jacobian of a point on joint j's
+        # body uses columns 0..j-1.
+        K = len(self.capsule_names)
+        cap_fids = [self.model.getFrameId(s) for c in self.capsule_names for s in names.capsule_sites(c)]
+        ee_frame = self.model.frames[self._ee_fid]
+        cap_frames = [self.model.frames[f] for f in cap_fids]
+        if max(int(f.parentJoint) for f in [ee_frame, *cap_frames]) > self.n:
             raise ValueError("capsule and TCP sites must sit on arm bodies")
-        self._pt_local = np.ascontiguousarray([f.placement.translation for f in frames], dtype=float)
-        self._ee_local_rot = np.array(frames[0].placement.rotation)
-        self._pt_mask = (np.arange(self.n)[None, :] < self._pt_joint[:, None]).astype(float)[:, None, :]
-        self._joints_used = sorted(set(int(j) for j in self._pt_joint))
-        self._pt_slot = np.array([self._joints_used.index(int(j)) for j in self._pt_joint], dtype=np.int64)
-        self._pt_joint = self._pt_joint.astype(np.int64)
-        self._tril = np.tril_indices(self.n, -1)
+        self._ee_joint = int(ee_frame.parentJoint)
+        self._ee_local = np.array(ee_frame.placement.translation, dtype=float)
+        self._ee_local_rot = np.array(ee_frame.placement.rotation, dtype=float)
+        self._cap_joint = np.array([int(f.parentJoint) for f in cap_frames], dtype=np.int64).reshape(K, 2)
+        self._cap_local = np.array([f.placement.translation for f in cap_frames], dtype=float).reshape(K, 2, 3)
+        # The kinematic chain for the compiled joint placements (arm_kernel docstring).
+        self._parent, self._R0, self._t0, self._axis = _chain(self.model, self.n)
+        self.damping.flags.writeable = False
         self._last_key: bytes | None = None  # memo of the last compute() (a pure function)
         # Payload: a point mass at the TCP added to the TCP's body (the held block).
         self._tcp_joint = int(self.model.frames[self._ee_fid].parentJoint)
@@ -120,16 +167,14 @@ class RobotModel:
     def _full(self, q, qd, q_extra, qd_extra) -> tuple[np.ndarray, np.ndarray]:
         """Full-model configuration (arm, then extra joints; 0 if not given), fresh arrays."""
         n = self.n
-        if np.shape(q) != (n,) or np.shape(qd) != (n,):
-            raise ValueError(f"q and qd must have shape ({n},), got {np.shape(q)} and {np.shape(qd)}")
-        qf = np.zeros(self.model.nq)
-        vf = np.zeros(self.model.nv)
-        qf[:n] = q
-        vf[:n] = qd
-        if q_extra is not None:
-            qf[n:] = q_extra
-        if qd_extra is not None:
-            vf[n:] = qd_extra
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        if q.shape != (n,) or qd.shape != (n,):
+            raise ValueError(f"q and qd must have shape ({n},), got {q.shape} and {qd.shape}")
+        zero = self._zero_extra
+        qf = np.concatenate((q, zero if q_extra is None else np.asarray(q_extra, dtype=float).reshape(-1)))
+        vf = np.concatenate((qd, zero if qd_extra is None else np.asarray(qd_extra, dtype=float).reshape(-1)))
+        if qf.shape[0] != self.model.nq or vf.shape[0] != self.model.nv:
+            raise ValueError(f"the extra joints need {self.n_extra} values, got {qf.shape[0] - n} and {vf.shape[0] - n}")
         return qf, vf
 
     def set_payload(self, mass: float) -> None:
@@ -149,52 +194,37 @@ class RobotModel:
     def compute(self, q, qd, q_extra=None, qd_extra=None, payload: float = 0.0) -> RobotState:
         """Evaluate every quantity at ``(q, q̇)`` (arm) and the finger state (default 0).
 
-        Two Pinocchio passes (``computeAllTerms``: M, C q̇ + G, world joint Jacobians;
-        ``computeJointJacobiansTimeVariation``: their derivative), then every point at
-        once in the compiled :func:`~hrc_gym.robot.point_kernel.point_kinematics`.
+        Three Pinocchio passes (``crba``: M; ``nonLinearEffects``: C q̇ + G;
+        ``computeJointJacobiansTimeVariation``: the world joint Jacobians and their time
+        derivative), then everything else in one call of the compiled
+        :func:`~hrc_gym.robot.arm_kernel.arm_state`.
         """
         if payload != self.payload:
             self.set_payload(payload)
-        model, data = self.model, self.data
-        qf, vf = self._full(q, qd, q_extra, qd_extra)
-        key = qf.tobytes() + vf.tobytes()
+        key = (_bytes(q), _bytes(qd), _bytes(q_extra), _bytes(qd_extra))
         if key == self._last_key:  # same state as the last call (controller, then filter)
             return self._last_state
-        n = self.n
-        pin.computeAllTerms(model, data, qf, vf)  # M (upper), nle, data.J (WORLD), kinematics
-        M = np.array(data.M[:n, :n])
-        M[self._tril] = M.T[self._tril]
-        bias = np.array(data.nle[:n])
-        dJ = pin.computeJointJacobiansTimeVariation(model, data, qf, vf)
-        placements = [data.oMi[j] for j in self._joints_used]
-        o = np.array([X.translation for X in placements])
-        R_j = np.array([X.rotation for X in placements])
-        p, Jp, vel, omega, acc, dJa_q = empty_outputs(len(self._pt_joint), n)
-        qd_arm = np.ascontiguousarray(vf[:n])
-        point_kinematics(np.asarray(data.J), np.asarray(dJ), o, R_j, self._pt_slot, self._pt_local, self._pt_joint, qd_arm, p, Jp, vel, omega, acc, dJa_q)
-        R_ee = R_j[self._pt_slot[0]]
-        K = self.n_capsules
-        state = RobotState(
-            q=qf[:n].copy(),
-            qd=qd_arm.copy(),
-            M=M,
-            bias=bias,
-            damping=self.damping.copy(),
-            ee_pos=p[0],
-            ee_rot=R_ee @ self._ee_local_rot,
-            ee_vel=vel[0],
-            ee_omega=omega[0],
-            J_v=Jp[0],
-            J_w=data.J[3:, :n] * self._pt_mask[0],
-            ee_dJdq_v=acc[0],
-            ee_dJdq_w=dJa_q[0],
-            cap_pos=p[1:].reshape(K, 2, 3),
-            cap_vel=vel[1:].reshape(K, 2, 3),
-            cap_jac=Jp[1:].reshape(K, 2, 3, n),
-            cap_dJdq=acc[1:].reshape(K, 2, 3),
+        model, data = self.model, self.data
+        qf, vf = self._full(q, qd, q_extra, qd_extra)
+        n, K = self.n, self.n_capsules
+        pin.crba(model, data, qf)  # data.M (upper triangle at least)
+        pin.nonLinearEffects(model, data, qf, vf)  # data.nle = C q̇ + G
+        pin.computeJointJacobiansTimeVariation(model, data, qf, vf)  # kinematics, data.J (WORLD), data.dJ
+        e = np.empty
+        st = RobotState(
+            q=qf[:n], qd=vf[:n], M=e((n, n)), Minv=e((n, n)), qdd_free=e(n), bias=e(n), damping=self.damping,
+            ee_pos=e(3), ee_rot=e((3, 3)), ee_vel=e(3), ee_omega=e(3), J_v=e((3, n)), J_w=e((3, n)),
+            ee_dJdq_v=e(3), ee_dJdq_w=e(3), cap_pos=e((K, 2, 3)), cap_vel=e((K, 2, 3)), cap_jac=e((K, 2, 3, n)),
+            cap_dJdq=e((K, 2, 3)),
         )
-        self._last_key, self._last_state = key, state
-        return state
+        arm_state(
+            st.q, st.qd, data.M, data.nle, data.J, data.dJ, self.damping, self._parent, self._R0, self._t0,
+            self._axis, self._ee_joint, self._ee_local, self._ee_local_rot, self._cap_joint, self._cap_local,
+            st.M, st.Minv, st.bias, st.qdd_free, st.ee_pos, st.ee_rot, st.ee_vel, st.ee_omega, st.J_v, st.J_w,
+            st.ee_dJdq_v, st.ee_dJdq_w, st.cap_pos, st.cap_vel, st.cap_jac, st.cap_dJdq,
+        )
+        self._last_key, self._last_state = key, st
+        return st
 
     def gravity(self, q, q_extra=None) -> np.ndarray:
         """``G(q)`` of eq. (1) for the arm joints (N m)."""

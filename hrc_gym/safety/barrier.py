@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hrc_gym._trusted import trusted
 from hrc_gym.safety.context import SafetyContext
 
 
@@ -57,12 +58,13 @@ class ZeroingBarrier(ABC):
 
     @abstractmethod
     def terms(self, ctx: SafetyContext) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...], dict]:
-        """Return ``(h (m,), L_g h (m, n), L_f h + ∂h/∂t (m,), labels, info)``."""
+        """Return ``(h (m,), L_g h (m, n), L_f h + ∂h/∂t (m,), labels, info)``: float64 arrays
+        and a fresh ``info`` dict (the rows take ownership of it)."""
 
     def rows(self, ctx: SafetyContext) -> Rows:
         h, Lg, drift, labels, info = self.terms(ctx)
-        info = {**info, "h": h}
-        return Rows(A=Lg, a=drift + self.lam * h, labels=labels, equality=False, info=info)
+        info["h"] = h
+        return trusted(Rows, A=Lg, a=drift + self.lam * h, labels=labels, equality=False, info=info)
 
     @staticmethod
     def h_dot(rows: Rows, tau: np.ndarray, lam: float) -> np.ndarray:

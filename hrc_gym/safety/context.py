@@ -15,7 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hrc_gym._trusted import trusted
 from hrc_gym.robot import RobotState
+
+
+_ZERO3 = bytes(24)  # np.zeros(3).tobytes()
 
 
 @dataclass(frozen=True)
@@ -40,10 +44,7 @@ class HumanSpheres:
     @classmethod
     def trusted(cls, p, v, a, r) -> "HumanSpheres":
         """Without shape/finiteness checks (the tracker's hot path; it built the arrays)."""
-        hs = object.__new__(cls)
-        for k, x in (("p", p), ("v", v), ("a", a), ("r", r)):
-            object.__setattr__(hs, k, x)
-        return hs
+        return trusted(cls, p=p, v=v, a=a, r=r)
 
     def __post_init__(self) -> None:
         S = self.r.shape[0]
@@ -72,16 +73,10 @@ class SafetyContext:
     def build(cls, robot: RobotState, F_h, T_h, hands: HumanSpheres | None = None) -> "SafetyContext":
         F_h = np.asarray(F_h, dtype=float)
         T_h = np.asarray(T_h, dtype=float)
-        key = F_h.tobytes() + T_h.tobytes()
-        memo = getattr(robot, "_affine", None)  # same state and wrench as the last build
-        if memo is not None and memo[0] == key:
-            Minv, qdd0 = memo[1], memo[2]
-        else:
-            Minv = np.linalg.inv(robot.M)
-            tau_drift = robot.J_v.T @ F_h + robot.J_w.T @ T_h - robot.bias - robot.damping * robot.qd
-            qdd0 = Minv @ tau_drift
-            robot._affine = (key, Minv, qdd0)
-        return cls(robot=robot, Minv=Minv, qdd0=qdd0, F_h=F_h, T_h=T_h, hands=hands)
+        qdd0 = robot.qdd_free  # -M^-1 (C q̇ + G + D q̇), from the robot model
+        if F_h.tobytes() != _ZERO3 or T_h.tobytes() != _ZERO3:  # no wrench (bitwise +0.0): skip
+            qdd0 = qdd0 + robot.Minv @ (robot.J_v.T @ F_h + robot.J_w.T @ T_h)
+        return trusted(cls, robot=robot, Minv=robot.Minv, qdd0=qdd0, F_h=F_h, T_h=T_h, hands=hands)
 
     def point_accel_affine(self, J: np.ndarray, dJdq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A point's acceleration ``p̈ = (J M^-1) τ + (J q̈_0 + J̇ q̇)``; returns both terms."""

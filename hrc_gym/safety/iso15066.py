@@ -35,6 +35,7 @@ Default ``delta = 1e-4`` m: it costs at most ``sqrt(2 a_b delta)`` (about 6 mm/s
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -56,6 +57,7 @@ __all__ = [
     "v_bar_b_prime",
     "v_bar",
     "v_bar_prime",
+    "v_bar_one",
     "Boundary",
     "braking_acceleration",
 ]
@@ -88,17 +90,73 @@ def braking_distance(v, a_b: float):
     return _out(v * v / (2.0 * a_b))
 
 
+# --- the one implementation of s, v_b, v̄ (scalar, compiled; vectorised below) -------------
+@numba.njit(cache=True, inline="always")
+def _s_one(x, delta):
+    """``(s(x), s'(x))``, the C^1 smooth positive part (module docstring)."""
+    sp = min(max(x / delta, 0.0), 1.0)
+    return (x - 0.5 * delta if x >= delta else 0.5 * delta * sp * sp), sp
+
+
+@numba.njit(cache=True, inline="always")
+def _v_b_one(x, a_b, delta):
+    """``(v_b(x), v_b'(x))``: regularised braking bound of eq. (12) and its slope."""
+    s, sp = _s_one(x, delta)
+    root = np.sqrt(2.0 * a_b * (s + delta))
+    return np.sqrt(2.0 * a_b * delta) - root, -a_b * sp / root
+
+
+@numba.njit(cache=True, inline="always")
+def v_bar_one(x, v_c, a_b, eps, delta):
+    """``(v̄(x), v̄'(x))`` of eq. (13) at one distance (see :func:`v_bar_and_prime`); callable
+    from other compiled kernels (the TV-ZCBF rows)."""
+    vb, vbp = _v_b_one(x, a_b, delta)
+    T = np.tanh((x - v_c * v_c / (2.0 * a_b)) / eps)
+    hp = 0.5 * (1.0 + T)
+    return v_c * (1.0 - hp) + vb * hp, vbp * hp + (vb - v_c) * (1.0 - T * T) / (2.0 * eps)
+
+
+@numba.njit(cache=True)
+def _s_kernel(d, delta, out, out_prime):
+    for i in range(d.shape[0]):
+        out[i], out_prime[i] = _s_one(d[i], delta)
+
+
+@numba.njit(cache=True)
+def _v_b_kernel(d, a_b, delta, out, out_prime):
+    for i in range(d.shape[0]):
+        out[i], out_prime[i] = _v_b_one(d[i], a_b, delta)
+
+
+@numba.njit(cache=True)
+def _v_bar_kernel(d, v_c, a_b, eps, delta, out, out_prime):
+    for i in range(d.shape[0]):
+        out[i], out_prime[i] = v_bar_one(d[i], v_c, a_b, eps, delta)
+
+
+def _vectorised(kernel, d, *params):
+    """Apply a ``(d, *params, out, out_prime)`` kernel to a scalar or an array of any shape."""
+    if type(d) is np.ndarray and d.ndim == 1 and d.dtype == np.float64:  # the filter's hot path
+        out, out_prime = np.empty(d.shape[0]), np.empty(d.shape[0])
+        kernel(d, *params, out, out_prime)
+        return out, out_prime
+    arr = np.asarray(d, dtype=np.float64)
+    flat = np.ascontiguousarray(arr.reshape(-1))
+    out, out_prime = np.empty_like(flat), np.empty_like(flat)
+    kernel(flat, *(float(p) for p in params), out, out_prime)
+    if arr.ndim == 0:
+        return float(out[0]), float(out_prime[0])
+    return out.reshape(arr.shape), out_prime.reshape(arr.shape)
+
+
 def smooth_positive_part(d, delta: float = DEFAULT_DELTA):
     """C^1 ``s(d)`` with ``0 <= s(d) <= max(d, 0)`` (module docstring)."""
-    d = np.asarray(d, dtype=float)
-    s = np.where(d >= delta, d - 0.5 * delta, np.where(d > 0.0, d * d / (2.0 * delta), 0.0))
-    return _out(s)
+    return _vectorised(_s_kernel, d, delta)[0]
 
 
 def smooth_positive_part_prime(d, delta: float = DEFAULT_DELTA):
     """Derivative of :func:`smooth_positive_part` (continuous, in [0, 1])."""
-    d = np.asarray(d, dtype=float)
-    return _out(np.clip(d / delta, 0.0, 1.0))
+    return _vectorised(_s_kernel, d, delta)[1]
 
 
 def v_bar_b_exact(d, a_b: float):
@@ -112,38 +170,12 @@ def v_bar_b(d, a_b: float, delta: float = DEFAULT_DELTA):
 
     Zero for ``d <= 0``, never below :func:`v_bar_b_exact`, C^1.
     """
-    s = np.asarray(smooth_positive_part(d, delta))
-    return _out(-(np.sqrt(2.0 * a_b * (s + delta)) - np.sqrt(2.0 * a_b * delta)))
+    return _vectorised(_v_b_kernel, d, a_b, delta)[0]
 
 
 def v_bar_b_prime(d, a_b: float, delta: float = DEFAULT_DELTA):
     """``d v_b / d d = -sqrt(2 a_b) s'(d) / (2 sqrt(s(d) + delta))``; 0 for ``d <= 0``."""
-    s = np.asarray(smooth_positive_part(d, delta))
-    sp = np.asarray(smooth_positive_part_prime(d, delta))
-    return _out(-np.sqrt(2.0 * a_b) * sp / (2.0 * np.sqrt(s + delta)))
-
-
-def _switch(d, v_c: float, a_b: float, eps: float):
-    z = (np.asarray(d, dtype=float) - v_c * v_c / (2.0 * a_b)) / eps
-    return np.tanh(z)
-
-
-@numba.njit(cache=True)
-def _v_bar_kernel(d, v_c, a_b, eps, delta, out, out_prime):
-    d_sw = v_c * v_c / (2.0 * a_b)
-    c = np.sqrt(2.0 * a_b * delta)
-    for i in range(d.shape[0]):
-        x = d[i]
-        T = np.tanh((x - d_sw) / eps)
-        # smooth positive part s(x), s'(x) (module docstring), then the regularised v_b
-        sp = min(max(x / delta, 0.0), 1.0)
-        s = x - 0.5 * delta if x >= delta else 0.5 * delta * sp * sp
-        root = np.sqrt(2.0 * a_b * (s + delta))
-        vb = c - root
-        vbp = -a_b * sp / root
-        hp = 0.5 * (1.0 + T)
-        out[i] = v_c * (1.0 - hp) + vb * hp
-        out_prime[i] = vbp * hp + (vb - v_c) * (1.0 - T * T) / (2.0 * eps)
+    return _vectorised(_v_b_kernel, d, a_b, delta)[1]
 
 
 def v_bar_and_prime(d, v_c: float, a_b: float, eps: float = 0.1, delta: float = DEFAULT_DELTA):
@@ -154,13 +186,7 @@ def v_bar_and_prime(d, v_c: float, a_b: float, eps: float = 0.1, delta: float = 
     ``v̄' = v_b' (1+T)/2 + (v_b - v_c)(1 - T²)/(2ε)``, with ``v_b``, ``v_b'`` of
     :func:`v_bar_b`, :func:`v_bar_b_prime`. Vectorised over ``d`` (compiled loop).
     """
-    arr = np.asarray(d, dtype=np.float64)
-    flat = np.ascontiguousarray(arr.reshape(-1))
-    out, out_prime = np.empty_like(flat), np.empty_like(flat)
-    _v_bar_kernel(flat, float(v_c), float(a_b), float(eps), float(delta), out, out_prime)
-    if arr.ndim == 0:
-        return float(out[0]), float(out_prime[0])
-    return out.reshape(arr.shape), out_prime.reshape(arr.shape)
+    return _vectorised(_v_bar_kernel, d, v_c, a_b, eps, delta)
 
 
 def v_bar(d, v_c: float, a_b: float, eps: float = 0.1, delta: float = DEFAULT_DELTA):
@@ -213,7 +239,7 @@ class Boundary:
         """Effective mass, eq. (8)."""
         return effective_mass(self.m_h, self.m_r)
 
-    @property
+    @functools.cached_property
     def v_c(self) -> float:
         """Contact velocity bound, eq. (9) (negative)."""
         return v_bar_c(self.F_c, self.m_e, self.k)

@@ -86,17 +86,26 @@ def _pair_kinematics(P, Pd, Pdd, A, Ad, Add, B, Bd, Bdd, r_r, r_h, t, rho, n, d,
 
 
 @numba.njit(cache=True)
-def capsule_sphere_kinematics(cap_pos, cap_vel, cap_acc, cap_jac, hp, hv, ha, r_r, r_h, t, n, d, v, ddot, J_r):
-    """Every (capsule k, sphere s) pair, row ``k * S + s``: the pair quantities and the
-    TV-ZCBF gradient ``J_r = -nᵀ((1-t) J_a + t J_b)`` (NOTES.md) from the end-point
-    Jacobians ``cap_jac (K, 2, 3, n)``; ``cap_acc`` are the end points' accelerations."""
+def capsule_sphere_kinematics(cap_pos, cap_vel, cap_jac, cap_dJdq, qdd0, Minv, hp, hv, ha, r_r, r_h, t, n, d, v, ddot, J_r, A):
+    """Every (capsule k, sphere s) pair, row ``k * S + s``: the pair quantities, the TV-ZCBF
+    gradient ``J_r = -nᵀ((1-t) J_a + t J_b)`` (NOTES.md) from the end-point Jacobians
+    ``cap_jac (K, 2, 3, n)``, and ``A = J_r M^-1``. The end points move with the
+    accelerations they have at ``τ = 0``, ``J q̈_0 + J̇ q̇`` (``cap_dJdq`` = ``J̇ q̇``), so
+    ``ddot`` is ``d̈|_{τ=0}``."""
     K, S, nq = cap_pos.shape[0], hp.shape[0], cap_jac.shape[3]
+    acc_a, acc_b = np.empty(3), np.empty(3)
     for k in range(K):
+        for x in range(3):
+            sa, sb = cap_dJdq[k, 0, x], cap_dJdq[k, 1, x]
+            for c in range(nq):
+                sa += cap_jac[k, 0, x, c] * qdd0[c]
+                sb += cap_jac[k, 1, x, c] * qdd0[c]
+            acc_a[x], acc_b[x] = sa, sb
         for s in range(S):
             i = k * S + s
             ti, rh, n0, n1, n2, di, cl, vi, tdi, ddi = _one_pair(
-                hp[s], hv[s], ha[s], cap_pos[k, 0], cap_vel[k, 0], cap_acc[k, 0],
-                cap_pos[k, 1], cap_vel[k, 1], cap_acc[k, 1], r_r[k], r_h[s])
+                hp[s], hv[s], ha[s], cap_pos[k, 0], cap_vel[k, 0], acc_a,
+                cap_pos[k, 1], cap_vel[k, 1], acc_b, r_r[k], r_h[s])
             t[i], d[i], v[i], ddot[i] = ti, di, vi, ddi
             n[i, 0], n[i, 1], n[i, 2] = n0, n1, n2
             for c in range(nq):
@@ -104,6 +113,11 @@ def capsule_sphere_kinematics(cap_pos, cap_vel, cap_acc, cap_jac, hp, hv, ha, r_
                 ja1 = cap_jac[k, 0, 1, c] + ti * (cap_jac[k, 1, 1, c] - cap_jac[k, 0, 1, c])
                 ja2 = cap_jac[k, 0, 2, c] + ti * (cap_jac[k, 1, 2, c] - cap_jac[k, 0, 2, c])
                 J_r[i, c] = -(n0 * ja0 + n1 * ja1 + n2 * ja2)
+            for c in range(nq):
+                acc = 0.0
+                for b in range(nq):
+                    acc += J_r[i, b] * Minv[b, c]
+                A[i, c] = acc
 
 
 def pair_kinematics(P, Pd, Pdd, A, Ad, Add, B, Bd, Bdd, r_r, r_h):

@@ -50,11 +50,14 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
+from hrc_gym._trusted import trusted
 from hrc_gym.errors import UnknownNameError
 
+from .qp_check import BAD_EQUALITY, BAD_INEQUALITY, BOX_FAILED, NONFINITE, data_finite, verify
 from .qp_clarabel import ClarabelBackend
 from .qp_qpsolvers import QPSOLVERS_NAMES, QpsolversBackend
 
@@ -121,10 +124,7 @@ class QPProblem:
     def trusted(cls, P, q, G, h, A, b, lb, ub) -> QPProblem:
         """Construct without conversion or shape checks: for callers (the filter's hot
         path) that already hold float64 arrays of consistent shapes."""
-        pb = object.__new__(cls)
-        for k, v in (("P", P), ("q", q), ("G", G), ("h", h), ("A", A), ("b", b), ("lb", lb), ("ub", ub)):
-            object.__setattr__(pb, k, v)
-        return pb
+        return trusted(cls, P=P, q=q, G=G, h=h, A=A, b=b, lb=lb, ub=ub)
 
     @classmethod
     def make(cls, P, q, lb, ub, G=None, h=None, A=None, b=None) -> QPProblem:
@@ -152,6 +152,7 @@ class QPResult:
     status: str  # "optimal" | "relaxed" | "fallback"
     slack: np.ndarray  # (m,) max(0, G x - h); +inf where it cannot be evaluated (NaN data)
     eq_residual: float  # max |A x - b| (0 if p = 0; +inf if NaN)
+    residual: np.ndarray  # (m,) G x - h: <= 0 on a satisfied row, ~0 on an active one
     solve_time: float  # s, wall time of the whole solve() call
     solver: str
     message: str  # reason when not optimal
@@ -161,32 +162,49 @@ class QPResult:
         return self.status == "optimal"
 
 
-_add = np.add.reduce
 _EMPTY = np.zeros(0, dtype=np.intp)
 
 
 def _bad_rows(M, r, res, x, tol):
-    """Indices of rows with ``res`` beyond ``tol·(1 + |r_i| + |M_i|·|x|)``; NaN is bad.
-    Fast path: every row within the plain ``tol`` (<= any row tolerance)."""
-    if not res.size or res.max() <= tol:
+    """Indices of rows with ``res`` beyond ``tol·(1 + |r_i| + |M_i|·|x|)``; NaN is bad
+    (for messages; :func:`~hrc_gym.safety.qp_check.verify` decides)."""
+    if not res.size:
         return _EMPTY
     return np.flatnonzero(~(res <= tol * (1.0 + np.abs(r) + np.abs(M) @ np.abs(x))))
 
 
-def _check(pb: QPProblem, x, n, tol):
-    """Verify a candidate: (x clipped to the box, r_in, bad_in, r_eq, bad_eq) or None."""
+class _Checked(NamedTuple):
+    """A candidate that passed the box test: ``x`` clipped to the box, ``r_in = G x - h``,
+    ``slack = max(r_in, 0)``, ``eq = max |A x - b|``, ``code`` of :func:`verify`."""
+
+    x: np.ndarray
+    r_in: np.ndarray
+    slack: np.ndarray
+    eq: float
+    code: int
+
+    @property
+    def verified(self) -> bool:
+        return not self.code & (BAD_INEQUALITY | BAD_EQUALITY)
+
+
+def _check(pb: QPProblem, x, n, tol) -> _Checked | None:
+    """Verify a candidate (module docstring, stage 1); None if it fails the box or is absent."""
     if x is None or x.shape[0] < n:
         return None
-    x, lb, ub = x[:n], pb.lb, pb.ub
-    xc = np.minimum(np.maximum(x, lb), ub)  # NaN propagates
-    if not np.max(np.abs(x - xc)) <= tol:  # slow path: per-entry tolerance, NaN fails
-        btol = tol * (1.0 + np.maximum(np.abs(lb), np.abs(ub)))
-        if not ((x >= lb - btol) & (x <= ub + btol)).all():
-            return None
-    r_in = pb.G @ xc - pb.h
-    r_eq = pb.A @ xc - pb.b
-    return (xc, r_in, _bad_rows(pb.G, pb.h, r_in, xc, tol), r_eq,
-            _bad_rows(pb.A, pb.b, np.abs(r_eq), xc, tol))
+    x = np.ascontiguousarray(x[:n], dtype=np.float64)
+    m = pb.h.shape[0]
+    xc, r_in, slack = np.empty(n), np.empty(m), np.empty(m)
+    code, eq = verify(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, x, tol, xc, r_in, slack)
+    if code == BOX_FAILED:
+        return None
+    return _Checked(xc, r_in, slack, eq if math.isfinite(eq) else math.inf, code)
+
+
+def _why(pb: QPProblem, c: _Checked, tol) -> str:
+    bad_in = _bad_rows(pb.G, pb.h, c.r_in, c.x, tol)
+    bad_eq = _bad_rows(pb.A, pb.b, np.abs(pb.A @ c.x - pb.b), c.x, tol)
+    return f"inequality rows {bad_in.tolist()}, equality rows {bad_eq.tolist()}"
 
 
 def _call(backend, args):
@@ -262,53 +280,55 @@ class QPSolver:
             return None
         return sol[:n] if np.all(np.isfinite(sol)) else None
 
-    def solve(self, problem: QPProblem, fallback: np.ndarray, hint: np.ndarray | None = None) -> QPResult:
-        """``hint``: optional minimiser of the objective under the equality rows and the box
-        alone (e.g. the nominal torque of a filter); if it satisfies every row it is returned
-        as the optimum (stage 0 without a KKT solve)."""
+    def solve(self, problem: QPProblem, fallback, hint: np.ndarray | None = None) -> QPResult:
+        """``fallback``: the stage-3 torque, or a callable returning it (evaluated only when
+        needed). ``hint``: optional minimiser of the objective under the equality rows and
+        the box alone (e.g. the nominal torque of a filter); if it satisfies every row it is
+        returned as the optimum (stage 0 without a KKT solve)."""
         t0 = time.perf_counter()
         pb, n, tol = problem, problem.n, self.tol
         if n != self.n:
             raise ValueError(f"QPSolver(n={self.n}) got a problem with n={n}")
-        if not math.isfinite(_add(pb.P, None) + _add(pb.q) + _add(pb.G, None) + _add(pb.h)
-                             + _add(pb.A, None) + _add(pb.b) + _add(pb.lb) + _add(pb.ub)):
+        # 0. no active inequality: the equality-constrained minimiser, if it satisfies the
+        #    rows and the box, is the optimum (convex QP); no solver call needed. The check
+        #    also tests the data: a verified candidate means finite data.
+        x0 = None
+        if self.shortcut:
+            x0 = hint if hint is not None else self._unconstrained(pb)
+        chk = _check(pb, x0, n, tol) if x0 is not None else None
+        if chk is not None and chk.code == 0:
+            return self._result(chk, "optimal", t0, "")
+        if (chk is None or chk.code & NONFINITE) and not data_finite(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub):
             pb = _finite_or_none(pb)  # only +inf in h can be repaired
             if pb is None:
                 return self._fallback(problem, fallback, t0, "non-finite problem data")
-        # 0. no active inequality: the equality-constrained minimiser, if it satisfies the
-        #    rows and the box, is the optimum (convex QP); no solver call needed.
-        x0 = None
-        if self.shortcut:
-            x0 = np.asarray(hint, dtype=float) if hint is not None else self._unconstrained(pb)
-        chk = _check(pb, x0, n, tol) if x0 is not None else None
-        if chk is not None and np.array_equal(chk[0], x0) and not chk[2].size and not chk[4].size:
-            return QPResult(chk[0], "optimal", np.maximum(chk[1], 0.0), _max(chk[3]),
-                            time.perf_counter() - t0, self.solver, "")
+            chk = _check(pb, x0, n, tol) if x0 is not None else None
+            if chk is not None and chk.code == 0:
+                return self._result(chk, "optimal", t0, "")
         # 1. hard QP
         x, msg = _call(self._backend, (pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub))
         chk = _check(pb, x, n, tol)
         if chk is None:
             reason = f"hard QP failed ({msg})"
+        elif chk.verified:
+            return self._result(chk, "optimal", t0, "")
         else:
-            x, r_in, bad_in, r_eq, bad_eq = chk
-            if not bad_in.size and not bad_eq.size:
-                return QPResult(x, "optimal", np.maximum(r_in, 0.0), _max(r_eq),
-                                time.perf_counter() - t0, self.solver, "")
-            reason = (f"hard QP solution not verified (inequality rows {bad_in.tolist()}, "
-                      f"equality rows {bad_eq.tolist()})")
+            reason = f"hard QP solution not verified ({_why(pb, chk, tol)})"
         # 2. relaxed QP
         x, msg = _call(self._backend, self._relaxed(pb))
         chk = _check(pb, x, n, tol)
         if chk is None:
             return self._fallback(problem, fallback, t0, f"{reason}; relaxed QP failed ({msg})")
-        x, r_in, bad_in, r_eq, bad_eq = chk
-        slack, eq = np.maximum(r_in, 0.0), _max(r_eq)
-        parts = [f"violated inequality rows {bad_in.tolist()} (max {slack.max():.3g})"
+        bad_in = _bad_rows(pb.G, pb.h, chk.r_in, chk.x, tol)
+        bad_eq = _bad_rows(pb.A, pb.b, np.abs(pb.A @ chk.x - pb.b), chk.x, tol)
+        parts = [f"violated inequality rows {bad_in.tolist()} (max {chk.slack.max():.3g})"
                  if bad_in.size else "no inequality row violated"]
         if bad_eq.size:
-            parts.append(f"violated equality rows {bad_eq.tolist()} (max {eq:.3g})")
-        return QPResult(x, "relaxed", slack, eq, time.perf_counter() - t0, self.solver,
-                        f"relaxed: {'; '.join(parts)}; {reason}")
+            parts.append(f"violated equality rows {bad_eq.tolist()} (max {chk.eq:.3g})")
+        return self._result(chk, "relaxed", t0, f"relaxed: {'; '.join(parts)}; {reason}")
+
+    def _result(self, chk: _Checked, status: str, t0: float, message: str) -> QPResult:
+        return QPResult(chk.x, status, chk.slack, chk.eq, chk.r_in, time.perf_counter() - t0, self.solver, message)
 
     def _relaxed(self, pb: QPProblem):
         """Relaxed QP in the variables z = [τ; s] (equality slack e eliminated)."""
@@ -328,17 +348,19 @@ class QPSolver:
                 np.concatenate([pb.lb, np.zeros(m)]), np.concatenate([pb.ub, s_ub]))
 
     def _fallback(self, pb, fallback, t0, reason) -> QPResult:
+        if callable(fallback):
+            fallback = fallback()
         x = np.nan_to_num(np.asarray(fallback, dtype=float).reshape(-1)[: pb.n], nan=0.0,
                           posinf=0.0, neginf=0.0)
         lb = np.nan_to_num(pb.lb, nan=-np.inf)
         ub = np.nan_to_num(pb.ub, nan=np.inf)
         x = np.nan_to_num(np.clip(x, lb, np.maximum(ub, lb)))
         with np.errstate(all="ignore"):
-            slack = np.maximum(pb.G @ x - pb.h, 0.0)
+            r_in = pb.G @ x - pb.h
             eq = _max(pb.A @ x - pb.b)
-        slack[~np.isfinite(slack)] = np.inf  # cannot be evaluated: report as violated
-        return QPResult(x, "fallback", slack, eq, time.perf_counter() - t0, self.solver,
-                        f"fallback torque returned: {reason}")
+        r_in[~np.isfinite(r_in)] = np.inf  # cannot be evaluated: report as violated
+        return QPResult(x, "fallback", np.maximum(r_in, 0.0), eq, r_in, time.perf_counter() - t0,
+                        self.solver, f"fallback torque returned: {reason}")
 
 
 def save_samples(path, problems: list[QPProblem]) -> None:

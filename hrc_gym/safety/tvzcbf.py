@@ -17,12 +17,13 @@ where ``d̈|_{τ=0}`` is evaluated with the end-point accelerations the robot wo
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from hrc_gym.safety.barrier import ZeroingBarrier
 from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.kernels import capsule_sphere_kinematics
-from hrc_gym.safety.iso15066 import Boundary
+from hrc_gym.safety.iso15066 import Boundary, v_bar_one
 
 
 class TVZCBFSet(ZeroingBarrier):
@@ -50,16 +51,25 @@ class TVZCBFSet(ZeroingBarrier):
     def terms(self, ctx: SafetyContext):
         rs, hands = ctx.robot, ctx.hands
         labels = self._labels(hands.n)
-        N = len(labels)
-        # End-point accelerations at τ = 0: J q̈_0 + J̇ q̇, shape (K, 2, 3).
-        acc0 = rs.cap_jac @ ctx.qdd0 + rs.cap_dJdq
-        t, d, v, ddot0 = np.empty(N), np.empty(N), np.empty(N), np.empty(N)
-        n, J_r = np.empty((N, 3)), np.empty((N, rs.cap_jac.shape[3]))
-        capsule_sphere_kinematics(
-            rs.cap_pos, rs.cap_vel, acc0, rs.cap_jac, hands.p, hands.v, hands.a, self.capsule_radii, hands.r, t, n, d, v, ddot0, J_r
-        )
-        v_bar, v_bar_prime = self.boundary.v_bar_and_prime(d)
-        h = v - v_bar
-        drift = ddot0 - v_bar_prime * v
+        N, nq = len(labels), rs.cap_jac.shape[3]
+        e, b = np.empty, self.boundary
+        t, d, v, v_bar, h, drift = e(N), e(N), e(N), e(N), e(N), e(N)
+        n, J_r, A = e((N, 3)), e((N, nq)), e((N, nq))
+        _terms(rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_dJdq, ctx.qdd0, ctx.Minv, hands.p, hands.v, hands.a,
+               self.capsule_radii, hands.r, b.v_c, b.a_b, b.eps, b.delta, t, n, d, v, v_bar, h, J_r, A, drift)
         info = {"d": d, "v": v, "v_bar": v_bar, "t": t, "n": n, "J_r": J_r}
-        return h, J_r @ ctx.Minv, drift, labels, info
+        return h, A, drift, labels, info
+
+
+@numba.njit(cache=True)
+def _terms(cap_pos, cap_vel, cap_jac, cap_dJdq, qdd0, Minv, hp, hv, ha, r_r, r_h, v_c, a_b, eps, delta,
+           t, n, d, v, v_bar, h, J_r, A, drift):
+    """Eqs. (18), (20), (21) for every pair in one compiled pass: the pair kinematics
+    (``drift`` first receives ``d̈|_{τ=0}``), then ``h = v - v̄(d)`` and
+    ``drift = d̈|_{τ=0} - v̄'(d) v``."""
+    capsule_sphere_kinematics(cap_pos, cap_vel, cap_jac, cap_dJdq, qdd0, Minv, hp, hv, ha, r_r, r_h, t, n, d, v, drift, J_r, A)
+    for i in range(d.shape[0]):
+        vb, vbp = v_bar_one(d[i], v_c, a_b, eps, delta)
+        v_bar[i] = vb
+        h[i] = v[i] - vb
+        drift[i] -= vbp * v[i]

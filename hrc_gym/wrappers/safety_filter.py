@@ -34,6 +34,7 @@ verifies the solution, else solves a relaxed problem (slack on the rows, flagged
 """
 from __future__ import annotations
 
+import math
 import time
 from typing import Any, ClassVar
 
@@ -42,16 +43,26 @@ import numpy as np
 
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.robot import RobotModel
-from hrc_gym.safety.assemble import distance_to, least_squares, problem
+from hrc_gym.safety.assemble import distance_to, task_distance
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
-from hrc_gym.safety.qp import QPSolver
+from hrc_gym.safety.qp import QPProblem, QPSolver
 from hrc_gym.wrappers.tracker import HumanTracker
 
 OBJECTIVES = ("auto", "paper", "task", "joint")
 ACTIVE_TOL = 1e-6
 BARRIER_FIELDS = ("h", "d", "v", "v_bar", "v_limit", "ee_speed")
 BRAKE_GAIN = 10.0
+TASK_RHO = 1e-6  # regulariser of the "task" objective
+
+
+_BARRIER_KEYS = {k: f"barrier_{k}" for k in BARRIER_FIELDS}
+
+
+def _active(labels: tuple[str, ...], residual: np.ndarray) -> tuple[str, ...]:
+    """Labels of the rows at their bound: ``A_s τ + a_s = -residual <= ACTIVE_TOL``."""
+    idx = np.flatnonzero(residual >= -ACTIVE_TOL)
+    return tuple(labels[i] for i in idx) if idx.size else ()
 
 
 class SafetyFilter(gym.Wrapper):
@@ -82,6 +93,8 @@ class SafetyFilter(gym.Wrapper):
         self.W = np.eye(n) if joint_weight is None else np.asarray(joint_weight, dtype=float)
         if self.W.shape != (n, n):
             raise ValueError(f"joint_weight must be ({n}, {n}), got {self.W.shape}")
+        self._lb, self._ub = -self.robot.tau_max, self.robot.tau_max.copy()
+        self._no_rows, self._no_rhs = np.zeros((0, n)), np.zeros(0)
         self._info: dict[str, Any] | None = None
         self.last_problem = self.last_result = None  # the latest QP (eq. 30) and its result
 
@@ -110,24 +123,27 @@ class SafetyFilter(gym.Wrapper):
             raise ValueError(f"nominal torque must be finite, got {tau}")
         return tau
 
-    def _objective(self, tau_nom: np.ndarray, ctx: SafetyContext) -> tuple[str, np.ndarray, np.ndarray, tuple]:
+    def _objective(self, tau_nom: np.ndarray, ctx: SafetyContext) -> tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(mode, P, q, A_eq, b_eq)`` of eq. (30) without the safety rows."""
         mode = self.objective
         last = self.controller.last if self.controller is not None else None
+        is_last = last is not None and last.tau.tobytes() == tau_nom.tobytes()  # bitwise: it is that output
         if mode == "auto":
-            mode = "paper" if last is not None and np.array_equal(last.tau, tau_nom) else "task"
+            mode = "paper" if is_last else "task"
         if mode == "paper":
-            if last is None or not np.array_equal(last.tau, tau_nom):
+            if not is_last:
                 raise ValueError("objective='paper': the action is not the controller's latest output")
-            P, q = least_squares(last.task)
-            return mode, P, q, (last.orientation,)
+            pb = last.problem  # eq. (33): ‖A_t τ + a_t‖² and T_c, the controller's own QP
+            return mode, pb.P, pb.q, pb.A, pb.b
         if mode == "task":
-            rs = ctx.robot
-            B = np.vstack([rs.J_v, rs.J_w]) @ ctx.Minv
-            W = B.T @ B + 1e-6 * np.eye(self.robot.n)
-            P, q = distance_to(tau_nom, W)
-            return mode, P, q, ()
-        P, q = distance_to(tau_nom, self.W)
-        return mode, P, q, ()
+            P, q = task_distance(ctx.robot.J_v, ctx.robot.J_w, ctx.Minv, tau_nom, TASK_RHO)
+        else:
+            P, q = distance_to(tau_nom, self.W)
+        return mode, P, q, self._no_rows, self._no_rhs
+
+    def _brake(self, s) -> np.ndarray:
+        """The documented fallback torque (module docstring)."""
+        return s.bias + s.damping * s.qd - s.M @ (BRAKE_GAIN * s.qd)
 
     def filter_torque(self, tau_nom: np.ndarray, info: dict) -> dict[str, Any]:
         """The filter alone: measurements ``info`` (of the current state) and a nominal torque
@@ -139,16 +155,16 @@ class SafetyFilter(gym.Wrapper):
         t1 = time.perf_counter()
         rows = self.safety_rows(ctx)
         t2 = time.perf_counter()
-        mode, P, q, eq = self._objective(tau_nom, ctx)
-        prob = problem(P, q, ineq=(rows,), eq=eq, lb=-self.robot.tau_max, ub=self.robot.tau_max)
-        brake = s.bias + s.damping * s.qd - s.M @ (BRAKE_GAIN * s.qd)
+        mode, P, q, A_eq, b_eq = self._objective(tau_nom, ctx)
+        # Eq. (30): G = -A_s, h = a_s (rows A_s τ + a_s >= 0); arrays are the sets' own float64.
+        prob = QPProblem.trusted(P, q, -rows.A, rows.a, A_eq, b_eq, self._lb, self._ub)
         # The nominal torque minimises the objective without the safety rows (exactly, for
         # "task"/"joint"; for "paper" it is the controller's eq. (33) optimum): stage 0 hint.
-        res = self.qp.solve(prob, fallback=brake, hint=tau_nom)
+        res = self.qp.solve(prob, fallback=lambda: self._brake(s), hint=tau_nom)
         t3 = time.perf_counter()
         self.last_problem, self.last_result = prob, res
         tau = res.x
-        resid = rows.residual(tau) if rows.m else np.zeros(0)
+        dtau = tau - tau_nom
         fields = {
             "filter": self.name,
             "filter_status": res.status,
@@ -162,10 +178,12 @@ class SafetyFilter(gym.Wrapper):
             "filter_time": t3 - t0,
             "tau_nominal": tau_nom,
             "tau": tau.copy(),
-            "filter_correction": float(np.linalg.norm(tau - tau_nom)),
-            "filter_active": tuple(lbl for lbl, r in zip(rows.labels, resid) if r <= ACTIVE_TOL),
+            "filter_correction": math.sqrt(dtau @ dtau),
+            "filter_active": _active(rows.labels, res.residual),
         }
-        fields.update({f"barrier_{k}": v for k, v in rows.info.items() if k in BARRIER_FIELDS})
+        for k, v in rows.info.items():
+            if k in _BARRIER_KEYS:
+                fields[_BARRIER_KEYS[k]] = v
         return fields
 
     def step(self, action):

@@ -22,6 +22,13 @@ import numpy as np
 from hrc_gym.safety.context import HumanSpheres
 
 
+def _spheres(x) -> np.ndarray:
+    """``(S, 3)`` float64 view of a reported hand quantity (one sphere: shape ``(3,)``)."""
+    if type(x) is not np.ndarray or x.dtype != np.float64:
+        x = np.asarray(x, dtype=np.float64)
+    return x.reshape(-1, 3)
+
+
 class HumanTracker:
     def __init__(
         self,
@@ -42,6 +49,8 @@ class HumanTracker:
         self.position_noise, self.velocity_noise = float(position_noise), float(velocity_noise)
         self.radius_margin = float(radius_margin)
         self._seed = seed
+        self._passthrough = self.ideal and self.radius_margin == 0.0
+        self._radii: dict[int, np.ndarray] = {}
         self.reset()
 
     @property
@@ -54,11 +63,14 @@ class HumanTracker:
 
     def observe(self, info: dict) -> HumanSpheres:
         """Feed the env's measurement of this step; return what the tracker reports."""
-        sample = tuple(np.asarray(info[k], dtype=float).reshape(-1, 3) for k in ("hand_pos", "hand_vel", "hand_acc"))
-        if self.ideal and self.radius_margin == 0.0:  # the default: the true state, unchanged
-            p, v, a = sample
-            return HumanSpheres.trusted(p, v, a, np.full(p.shape[0], self.r_h))
-        self._buffer.append(sample)
+        p, v, a = _spheres(info["hand_pos"]), _spheres(info["hand_vel"]), _spheres(info["hand_acc"])
+        if self._passthrough:  # the default: the true state, unchanged
+            r = self._radii.get(p.shape[0])
+            if r is None:
+                r = self._radii[p.shape[0]] = np.full(p.shape[0], self.r_h)
+                r.flags.writeable = False
+            return HumanSpheres.trusted(p, v, a, r)
+        self._buffer.append((p, v, a))
         p, v, a = self._buffer[0]  # oldest kept sample: latency_steps old once the buffer is full
         if self.position_noise:
             p = p + self.rng.normal(0.0, self.position_noise, p.shape)

@@ -1,0 +1,78 @@
+"""Compiled (numba) checks of :mod:`hrc_gym.safety.qp`: data finiteness and the verification
+of a candidate solution (module docstring of ``qp``, stage 1). One call each, so that the
+common filter step (no active row) costs two compiled calls instead of ~20 numpy ops.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+BOX_FAILED = -1
+BAD_INEQUALITY = 1
+BAD_EQUALITY = 2
+
+
+CLIPPED = 4
+NONFINITE = 8
+
+
+@numba.njit(cache=True, inline="always")
+def _finite(x) -> bool:
+    for v in x.flat:
+        if not np.isfinite(v):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def data_finite(P, q, G, h, A, b, lb, ub) -> bool:
+    """True if every entry of the eight arrays is finite."""
+    return (_finite(P) and _finite(q) and _finite(G) and _finite(h) and _finite(A) and _finite(b)
+            and _finite(lb) and _finite(ub))
+
+
+@numba.njit(cache=True)
+def verify(P, q, G, h, A, b, lb, ub, x, tol, xc, r_in, slack):
+    """Check ``x`` against the box and the rows; fill ``xc = clip(x, lb, ub)``,
+    ``r_in = G xc - h``, ``slack = max(r_in, 0)``. ``P``, ``q`` are only tested for
+    finiteness (a non-finite entry anywhere in the data sets ``NONFINITE``).
+
+    Returns ``(code, max |A xc - b|)``: ``code`` is ``BOX_FAILED`` (-1) if an entry is
+    outside ``[lb - t_i, ub + t_i]``, ``t_i = tol (1 + max(|lb_i|, |ub_i|))``, or NaN;
+    else the bit set of ``BAD_INEQUALITY``, ``BAD_EQUALITY`` (a row of that kind is beyond its
+    tolerance ``tol (1 + |rhs_j| + |row_j| . |xc|)``), ``CLIPPED`` (``xc != x``) and
+    ``NONFINITE``; 0: ``x`` itself is verified (and the data are finite).
+    """
+    n = xc.shape[0]
+    clipped = 0
+    for i in range(n):
+        xi, lo, hi = x[i], lb[i], ub[i]
+        t = tol * (1.0 + max(abs(lo), abs(hi)))
+        if not (xi >= lo - t and xi <= hi + t):
+            return BOX_FAILED, np.inf
+        xc[i] = min(max(xi, lo), hi)
+        if xc[i] != xi:
+            clipped = CLIPPED
+    code = clipped
+    if not data_finite(P, q, G, h, A, b, lb, ub):
+        code |= NONFINITE
+    for j in range(h.shape[0]):
+        r, scale = -h[j], 1.0 + abs(h[j])
+        for i in range(n):
+            r += G[j, i] * xc[i]
+            scale += abs(G[j, i] * xc[i])
+        r_in[j] = r
+        slack[j] = max(r, 0.0)
+        if not r <= tol * scale:
+            code |= BAD_INEQUALITY
+    eq_max = 0.0
+    for j in range(b.shape[0]):
+        r, scale = -b[j], 1.0 + abs(b[j])
+        for i in range(n):
+            r += A[j, i] * xc[i]
+            scale += abs(A[j, i] * xc[i])
+        r = abs(r)
+        eq_max = max(eq_max, r) if r == r else np.inf
+        if not r <= tol * scale:
+            code |= BAD_EQUALITY
+    return code, eq_max
