@@ -104,6 +104,7 @@ class UnifiedTaskController:
         self.p_mod: np.ndarray | None = None
         self._u_prev: float | None = None
         self.kalman.reset()
+        self.qp.reset()
         self.last: ControllerStep | None = None
 
     def _reference(self, info: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -59,6 +59,7 @@ from hrc_gym.errors import UnknownNameError
 
 from .qp_check import BAD_EQUALITY, BAD_INEQUALITY, BOX_FAILED, NONFINITE, data_finite, verify
 from .qp_clarabel import ClarabelBackend
+from .qp_kkt import DUAL_INFEASIBLE, SINGULAR, active_set, certify
 from .qp_qpsolvers import QPSOLVERS_NAMES, QpsolversBackend
 
 try:
@@ -163,6 +164,7 @@ class QPResult:
 
 
 _EMPTY = np.zeros(0, dtype=np.intp)
+_ACTIVE_TOL = 1e-9  # a row is in the remembered active set when this close to its bound
 
 
 def _bad_rows(M, r, res, x, tol):
@@ -185,7 +187,7 @@ class _Checked(NamedTuple):
 
     @property
     def verified(self) -> bool:
-        return not self.code & (BAD_INEQUALITY | BAD_EQUALITY)
+        return not self.code & (BAD_INEQUALITY | BAD_EQUALITY | NONFINITE | DUAL_INFEASIBLE)
 
 
 def _check(pb: QPProblem, x, n, tol) -> _Checked | None:
@@ -199,6 +201,12 @@ def _check(pb: QPProblem, x, n, tol) -> _Checked | None:
     if code == BOX_FAILED:
         return None
     return _Checked(xc, r_in, slack, eq if math.isfinite(eq) else math.inf, code)
+
+
+def _accepted(chk: _Checked | None, hint) -> bool:
+    """Stage 0 accepts the hint only as it is (it must be the answer exactly); a KKT point
+    may touch the box by round-off (clipped)."""
+    return chk is not None and (chk.code == 0 or (hint is None and chk.verified))
 
 
 def _why(pb: QPProblem, c: _Checked, tol) -> str:
@@ -244,6 +252,8 @@ class QPSolver:
         self.shortcut = bool(shortcut)  # stage 0 (off only to benchmark/test the backends)
         self.n, self.tol = int(n), float(tol)
         self.relax_weight, self.regularization = float(relax_weight), float(regularization)
+        self._guess: tuple[np.ndarray, np.ndarray] | None = None  # active set of the last solve
+        self._no_guess = (np.zeros(0, dtype=np.int64), np.zeros(self.n, dtype=np.int8))
         if self.solver == "clarabel":
             self._backend = ClarabelBackend()
         elif self.solver == "daqp":
@@ -260,25 +270,10 @@ class QPSolver:
         return QPSolver(self.solver, n=self.n, tol=self.tol, relax_weight=self.relax_weight,
                         regularization=self.regularization, shortcut=self.shortcut)
 
-    @staticmethod
-    def _unconstrained(pb: QPProblem):
-        """Minimiser with the equality rows only (KKT solve), or None if it is not unique."""
-        n, p = pb.n, pb.p
-        try:
-            if p == 0:
-                x = np.linalg.solve(pb.P, -pb.q)
-                return x if np.all(np.isfinite(x)) else None
-        except np.linalg.LinAlgError:
-            return None
-        K = np.zeros((n + p, n + p))
-        K[:n, :n] = pb.P
-        K[:n, n:] = pb.A.T
-        K[n:, :n] = pb.A
-        try:
-            sol = np.linalg.solve(K, np.concatenate([-pb.q, pb.b]))
-        except np.linalg.LinAlgError:
-            return None
-        return sol[:n] if np.all(np.isfinite(sol)) else None
+    def reset(self) -> None:
+        """Forget the remembered active set (stage 0); call between unrelated problems
+        (e.g. at an episode reset). Results never depend on it, only the time."""
+        self._guess = None
 
     def solve(self, problem: QPProblem, fallback, hint: np.ndarray | None = None) -> QPResult:
         """``fallback``: the stage-3 torque, or a callable returning it (evaluated only when
@@ -289,21 +284,22 @@ class QPSolver:
         pb, n, tol = problem, problem.n, self.tol
         if n != self.n:
             raise ValueError(f"QPSolver(n={self.n}) got a problem with n={n}")
-        # 0. no active inequality: the equality-constrained minimiser, if it satisfies the
-        #    rows and the box, is the optimum (convex QP); no solver call needed. The check
-        #    also tests the data: a verified candidate means finite data.
-        x0 = None
-        if self.shortcut:
-            x0 = hint if hint is not None else self._unconstrained(pb)
-        chk = _check(pb, x0, n, tol) if x0 is not None else None
-        if chk is not None and chk.code == 0:
+        # 0. guesses (module docstring): the hint or the equality-constrained minimiser,
+        #    then the remembered active set. A verified candidate also means finite data.
+        chk = self._first_guess(pb, hint) if self.shortcut else None
+        if _accepted(chk, hint):
+            self._guess = None
             return self._result(chk, "optimal", t0, "")
         if (chk is None or chk.code & NONFINITE) and not data_finite(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub):
             pb = _finite_or_none(pb)  # only +inf in h can be repaired
             if pb is None:
                 return self._fallback(problem, fallback, t0, "non-finite problem data")
-            chk = _check(pb, x0, n, tol) if x0 is not None else None
-            if chk is not None and chk.code == 0:
+            chk = self._first_guess(pb, hint) if self.shortcut else None
+            if _accepted(chk, hint):
+                return self._result(chk, "optimal", t0, "")
+        if self.shortcut and self._guess is not None and (not pb.m or self._guess[0].max(initial=-1) < pb.m):
+            chk = self._certified(pb, self._guess)
+            if chk is not None and chk.verified:
                 return self._result(chk, "optimal", t0, "")
         # 1. hard QP
         x, msg = _call(self._backend, (pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub))
@@ -311,6 +307,7 @@ class QPSolver:
         if chk is None:
             reason = f"hard QP failed ({msg})"
         elif chk.verified:
+            self._remember(pb, chk.x)
             return self._result(chk, "optimal", t0, "")
         else:
             reason = f"hard QP solution not verified ({_why(pb, chk, tol)})"
@@ -326,6 +323,23 @@ class QPSolver:
         if bad_eq.size:
             parts.append(f"violated equality rows {bad_eq.tolist()} (max {chk.eq:.3g})")
         return self._result(chk, "relaxed", t0, f"relaxed: {'; '.join(parts)}; {reason}")
+
+    def _first_guess(self, pb: QPProblem, hint) -> _Checked | None:
+        """Stage-0 candidate: the hint, else the KKT point with no active inequality."""
+        return _check(pb, hint, pb.n, self.tol) if hint is not None else self._certified(pb, self._no_guess)
+
+    def _certified(self, pb: QPProblem, guess) -> _Checked | None:
+        """The KKT point of an active-set guess with its certificate (``qp_kkt.certify``)."""
+        n, m = pb.n, pb.m
+        x, xc, r_in, slack = np.empty(n), np.empty(n), np.empty(m), np.empty(m)
+        code, eq = certify(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, guess[0], guess[1], self.tol, x, xc, r_in, slack)
+        if code < 0 or code & SINGULAR:
+            return None
+        return _Checked(xc, r_in, slack, eq if math.isfinite(eq) else math.inf, code)
+
+    def _remember(self, pb: QPProblem, x: np.ndarray) -> None:
+        rows, box = active_set(pb.G, pb.h, x, pb.lb, pb.ub, _ACTIVE_TOL)
+        self._guess = (rows, box) if rows.size or box.any() else None
 
     def _result(self, chk: _Checked, status: str, t0: float, message: str) -> QPResult:
         return QPResult(chk.x, status, chk.slack, chk.eq, chk.r_in, time.perf_counter() - t0, self.solver, message)

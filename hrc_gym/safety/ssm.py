@@ -31,7 +31,7 @@ import numpy as np
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.safety.barrier import ZeroingBarrier
 from hrc_gym.safety.context import SafetyContext
-from hrc_gym.safety.geometry import distance_rate, segment_distance_batch
+from hrc_gym.safety.kernels import capsule_sphere_kinematics
 
 
 FORMS = ("polytope", "norm")
@@ -84,14 +84,16 @@ class SSMSet(ZeroingBarrier):
         return v, np.where(inside, slope, 0.0)
 
     def min_distance(self, ctx: SafetyContext) -> tuple[float, float]:
-        """Minimum surface distance ``d`` (m) over all pairs and its rate ``ḋ`` (m/s)."""
+        """Minimum surface distance ``d`` (m) over all pairs and its rate ``ḋ`` (m/s)
+        (the pair kernel of the TV-ZCBF set, :func:`~hrc_gym.safety.kernels.capsule_sphere_kinematics`)."""
         rs, hands = ctx.robot, ctx.hands
-        K, S = len(self.capsule_radii), hands.n
-        k, s = np.repeat(np.arange(K), S), np.tile(np.arange(S), K)
-        sd = segment_distance_batch(hands.p[s], rs.cap_pos[k, 0], rs.cap_pos[k, 1], self.capsule_radii[k], hands.r[s])
-        v = distance_rate(sd, hands.v[s], rs.cap_vel[k, 0], rs.cap_vel[k, 1])
-        i = int(np.argmin(sd.d))
-        return float(sd.d[i]), float(v[i])
+        N, nq = len(self.capsule_radii) * hands.n, rs.cap_jac.shape[3]
+        e = np.empty
+        t, d, v, ddot, n, J_r, A = e(N), e(N), e(N), e(N), e((N, 3)), e((N, nq)), e((N, nq))
+        capsule_sphere_kinematics(rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_dJdq, ctx.qdd0, ctx.Minv, hands.p, hands.v,
+                                  hands.a, self.capsule_radii, hands.r, t, n, d, v, ddot, J_r, A)
+        i = int(np.argmin(d))
+        return float(d[i]), float(v[i])
 
     def terms(self, ctx: SafetyContext):
         rs = ctx.robot

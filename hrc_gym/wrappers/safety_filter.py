@@ -107,6 +107,7 @@ class SafetyFilter(gym.Wrapper):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         self.tracker.reset(seed)
+        self.qp.reset()
         if self.controller is not None:
             self.controller.reset()
         self._info = info

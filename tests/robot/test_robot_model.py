@@ -136,3 +136,46 @@ def test_effective_mass_is_positive_and_bounded(robot):
 def test_bad_shapes_raise(robot):
     with pytest.raises(ValueError, match="shape"):
         robot.compute(np.zeros(5), np.zeros(6))
+
+
+def test_inverse_inertia_and_free_acceleration_agree_with_mujoco(robot, mj):
+    """``M^-1`` (compiled Cholesky) and ``q̈_free = -M^-1 (C q̇ + G + D q̇)`` against MuJoCo's
+    forward dynamics at zero torque (fingers at rest, so the finger coupling vanishes)."""
+    m, d = mj
+    for q, qd, qf, _ in _states(10, seed=4):
+        d.qpos[:] = np.r_[q, qf]
+        d.qvel[:] = np.r_[qd, 0.0, 0.0]
+        d.ctrl[:] = 0.0
+        mujoco.mj_forward(m, d)
+        s = robot.compute(q, qd, qf, np.zeros(2))
+        np.testing.assert_allclose(s.Minv @ s.M, np.eye(6), atol=1e-10)
+        np.testing.assert_allclose(s.Minv, s.Minv.T, atol=1e-12)
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+        qdd = np.linalg.solve(M[:6, :6], -(d.qfrc_bias[:6] + m.dof_damping[:6] * qd))
+        np.testing.assert_allclose(s.qdd_free, qdd, rtol=1e-9, atol=1e-9)
+
+
+def test_compiled_joint_placements_match_pinocchio(robot):
+    import pinocchio as pin
+
+    from hrc_gym.robot.arm_kernel import joint_placements
+
+    data = robot.model.createData()
+    R, o = np.empty((6, 3, 3)), np.empty((6, 3))
+    for q, _, qf, _ in _states(20, seed=5):
+        pin.forwardKinematics(robot.model, data, np.r_[q, qf])
+        joint_placements(q, robot._parent, robot._R0, robot._t0, robot._axis, R, o)
+        for j in range(6):
+            np.testing.assert_allclose(R[j], data.oMi[j + 1].rotation, atol=1e-13)
+            np.testing.assert_allclose(o[j], data.oMi[j + 1].translation, atol=1e-13)
+
+
+def test_repeated_state_is_memoised_and_fresh_states_do_not_alias(robot):
+    q, qd = np.array([0.1, -1.2, 1.3, -1.1, -1.5, 0.2]), np.array([0.3, -0.2, 0.1, 0.4, -0.5, 0.6])
+    s1 = robot.compute(q, qd)
+    assert robot.compute(q.copy(), qd.copy()) is s1
+    M1 = s1.M.copy()
+    s2 = robot.compute(q + 0.1, qd)
+    assert s2 is not s1 and not np.shares_memory(s1.M, s2.M)
+    np.testing.assert_array_equal(s1.M, M1)  # the earlier state is untouched

@@ -12,6 +12,7 @@ from hrc_gym.safety.iso15066 import (
     braking_distance,
     effective_mass,
     smooth_positive_part,
+    smooth_positive_part_prime,
     transferred_energy_limit,
     v_bar,
     v_bar_b,
@@ -48,6 +49,20 @@ def test_smooth_positive_part_bounds():
     d = np.linspace(-1, 1, 20001)
     s = smooth_positive_part(d, 1e-3)
     assert np.all(s >= 0) and np.all(s <= np.maximum(d, 0))
+
+
+def test_compiled_bounds_match_the_closed_forms():
+    """The compiled s, v_b, v̄ against the module docstring's formulas written in numpy."""
+    delta, a_b, v_c, eps = 1e-3, 0.18, -0.25, 0.1
+    d = np.linspace(-0.05, 1.0, 4001)
+    s_ref = np.where(d >= delta, d - delta / 2, np.where(d > 0, d * d / (2 * delta), 0.0))
+    vb_ref = -(np.sqrt(2 * a_b * (s_ref + delta)) - np.sqrt(2 * a_b * delta))
+    T = np.tanh((d - v_c**2 / (2 * a_b)) / eps)
+    vbar_ref = (v_c + vb_ref) / 2 - (v_c - vb_ref) / 2 * T  # eq. (13) as printed (tanh erratum)
+    np.testing.assert_allclose(smooth_positive_part(d, delta), s_ref, rtol=1e-14, atol=1e-16)
+    np.testing.assert_allclose(smooth_positive_part_prime(d, delta), np.clip(d / delta, 0, 1), atol=1e-15)
+    np.testing.assert_allclose(v_bar_b(d, a_b, delta), vb_ref, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(v_bar(d, v_c, a_b, eps, delta), vbar_ref, rtol=1e-12, atol=1e-15)
 
 
 def test_regularised_braking_bound_never_more_permissive():

@@ -1,0 +1,128 @@
+"""Compiled KKT solve on a guessed active set, and its optimality certificate (stage 0 of
+:class:`~hrc_gym.safety.qp.QPSolver`).
+
+For the convex QP ``min ½xᵀPx + qᵀx  s.t.  G x <= h,  A x = b,  lb <= x <= ub`` and a guess
+of the active set (rows ``S`` of ``G``, bounds ``B``), one linear solve gives the point that
+minimises the objective with those constraints held as equalities::
+
+    [P  Cᵀ] [x]   [-q]        C = [A; G_S; ±e_B],  d = [b; h_S; bound_B]
+    [C  0 ] [y] = [ d]
+
+``x`` is *the* optimum (KKT conditions: stationarity and the active constraints hold by
+construction) iff it also satisfies every other row and bound (primal feasibility,
+checked by :func:`~hrc_gym.safety.qp_check.verify`) and the multipliers of the guessed
+inequalities are non-negative (dual feasibility, up to a tolerance scaled by the data).
+An empty guess is the equality-constrained minimiser (the filter's "no active row" step);
+the previous step's active set is the usual guess while a row stays active. A wrong guess
+is detected, never returned: the solver then runs.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .qp_check import verify
+
+SINGULAR = 16
+DUAL_INFEASIBLE = 32
+
+
+@numba.njit(cache=True)
+def kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult):
+    """Solve the KKT system for the active set ``rows`` (indices into ``G``) and ``box``
+    (``+1`` at the upper bound, ``-1`` at the lower, ``0`` free); fill ``x`` and ``mult``
+    (multipliers of ``rows`` then of the active bounds, in the ``<=`` sense: >= 0 at an
+    optimum). Returns the number of multipliers, or -1 if the system is singular."""
+    n, p, k = q.shape[0], b.shape[0], rows.shape[0]
+    nb = 0
+    for j in range(n):
+        if box[j] != 0:
+            nb += 1
+    N = n + p + k + nb
+    K = np.zeros((N, N))
+    rhs = np.zeros(N)
+    for i in range(n):
+        rhs[i] = -q[i]
+        for j in range(n):
+            K[i, j] = P[i, j]
+    r = n
+    for i in range(p):
+        for j in range(n):
+            K[r, j] = K[j, r] = A[i, j]
+        rhs[r] = b[i]
+        r += 1
+    for i in range(k):
+        for j in range(n):
+            K[r, j] = K[j, r] = G[rows[i], j]
+        rhs[r] = h[rows[i]]
+        r += 1
+    for j in range(n):
+        if box[j] != 0:
+            K[r, j] = K[j, r] = float(box[j])
+            rhs[r] = ub[j] if box[j] > 0 else -lb[j]
+            r += 1
+    try:
+        sol = np.linalg.solve(K, rhs)
+    except Exception:  # noqa: BLE001 - singular system (dependent active constraints)
+        return -1
+    for i in range(n):
+        x[i] = sol[i]
+    for i in range(k + nb):
+        mult[i] = sol[n + p + i]
+    return k + nb
+
+
+@numba.njit(cache=True)
+def certify(P, q, G, h, A, b, lb, ub, rows, box, tol, x, xc, r_in, slack):
+    """:func:`kkt_point` on the guess, then primal (``verify``) and dual feasibility.
+    Returns ``(code, max |A x - b|)`` with ``code`` as in ``verify`` (0: ``x`` is the
+    optimum), or with ``SINGULAR`` / ``DUAL_INFEASIBLE`` set."""
+    n = q.shape[0]
+    mult = np.empty(rows.shape[0] + n)
+    k = kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult)
+    if k < 0:
+        return SINGULAR, np.inf
+    for i in range(n):
+        if not np.isfinite(x[i]):
+            return SINGULAR, np.inf
+    scale = 1.0
+    for i in range(n):
+        scale = max(scale, abs(q[i]))
+        for j in range(n):
+            scale = max(scale, abs(P[i, j] * x[j]))
+    code, eq = verify(P, q, G, h, A, b, lb, ub, x, tol, xc, r_in, slack)
+    for i in range(k):
+        if not mult[i] >= -tol * scale:
+            code |= DUAL_INFEASIBLE
+    return code, eq
+
+
+@numba.njit(cache=True)
+def active_set(G, h, x, lb, ub, tol):
+    """The rows and bounds a verified solution holds with equality, to ``tol (1 + |h_i| +
+    |G_i|·|x|)``: ``(rows, box)`` for :func:`certify` at the next, similar problem."""
+    m, n = h.shape[0], x.shape[0]
+    mask = np.zeros(m, dtype=np.bool_)
+    count = 0
+    for i in range(m):
+        r, scale = -h[i], 1.0 + abs(h[i])
+        for j in range(n):
+            r += G[i, j] * x[j]
+            scale += abs(G[i, j] * x[j])
+        if r >= -tol * scale:
+            mask[i] = True
+            count += 1
+    rows = np.empty(count, dtype=np.int64)
+    c = 0
+    for i in range(m):
+        if mask[i]:
+            rows[c] = i
+            c += 1
+    box = np.zeros(n, dtype=np.int8)
+    for j in range(n):
+        t = tol * (1.0 + max(abs(lb[j]), abs(ub[j])))
+        if x[j] >= ub[j] - t:
+            box[j] = 1
+        elif x[j] <= lb[j] + t:
+            box[j] = -1
+    return rows, box

@@ -1,0 +1,97 @@
+"""Stage 0 of the QP layer: the KKT point of an active-set guess and its certificate."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hrc_gym.safety.qp import QPProblem, QPSolver
+from hrc_gym.safety.qp_kkt import DUAL_INFEASIBLE, SINGULAR, active_set, certify
+from hrc_gym.safety.qp_check import BAD_INEQUALITY, BOX_FAILED
+from tests.safety.test_qp import N, PROBLEMS, random_problem, reference
+
+VERIFIED_BAD = BAD_INEQUALITY | DUAL_INFEASIBLE | SINGULAR
+
+
+def _certify(pb, rows, box, tol=1e-6):
+    x, xc, r_in, slack = np.empty(N), np.empty(N), np.empty(pb.m), np.empty(pb.m)
+    code, _ = certify(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, np.asarray(rows, dtype=np.int64),
+                      np.asarray(box, dtype=np.int8), tol, x, xc, r_in, slack)
+    return code, xc
+
+
+def _truth(pb):
+    x = reference(pb)
+    rows, box = active_set(pb.G, pb.h, x, pb.lb, pb.ub, 1e-7)
+    return x, rows, box
+
+
+@pytest.mark.parametrize("i", range(len(PROBLEMS)))
+def test_true_active_set_is_certified_and_is_the_optimum(i):
+    pb = PROBLEMS[i]
+    x, rows, box = _truth(pb)
+    code, xc = _certify(pb, rows, box)
+    assert code >= 0 and not code & (VERIFIED_BAD | 2), code
+    np.testing.assert_allclose(xc, x, atol=1e-8)
+
+
+def test_wrong_guesses_are_never_certified():
+    rng = np.random.default_rng(5)
+    tried = rejected = 0
+    for pb in PROBLEMS:
+        if not pb.m:
+            continue
+        _, rows, box = _truth(pb)
+        true = set(rows.tolist())
+        for _ in range(6):
+            guess = set(int(r) for r in rng.choice(pb.m, size=rng.integers(0, pb.m + 1), replace=False))
+            if guess == true:
+                continue
+            tried += 1
+            code, _ = _certify(pb, sorted(guess), box)
+            rejected += code == BOX_FAILED or bool(code & VERIFIED_BAD)
+    assert tried > 50 and rejected == tried
+
+
+def _moving_problems(rng, steps=60):
+    """A QP whose data drift slowly (a filter step after step): rank-3 P, 3 equalities, 7 rows."""
+    base = random_problem(rng, 7, 3)
+    G0, h0 = base.G, base.h - 1.5  # tighter: some rows active
+    for k in range(steps):
+        s = 0.02 * k
+        yield QPProblem(base.P, base.q + np.sin(s) * 2.0, G0 + 0.01 * np.cos(s), h0 + 0.3 * np.sin(3 * s),
+                        base.A, base.b, base.lb, base.ub)
+
+
+def test_remembered_active_set_skips_the_backend_and_matches_it():
+    fast, exact = QPSolver("daqp"), QPSolver("daqp", shortcut=False)
+    calls = []
+    solve = fast._backend.solve
+    fast._backend.solve = lambda *a: calls.append(1) or solve(*a)
+    steps = active = 0
+    for pb in _moving_problems(np.random.default_rng(2)):
+        r, ref = fast.solve(pb, np.zeros(N)), exact.solve(pb, np.zeros(N))
+        assert r.status == ref.status == "optimal"
+        np.testing.assert_allclose(r.x, ref.x, atol=1e-8)
+        steps += 1
+        active += bool(np.any(ref.residual > -1e-7))
+    assert active > steps // 2  # the sequence exercises active rows...
+    assert len(calls) < active // 3  # ...and most of those steps are certified without DAQP
+
+
+def test_wrong_remembered_set_is_harmless_and_reset_forgets():
+    pb = PROBLEMS[-1]
+    sv = QPSolver("daqp")
+    sv._guess = (np.arange(pb.m, dtype=np.int64), np.ones(N, dtype=np.int8))  # every row and bound: wrong
+    np.testing.assert_allclose(sv.solve(pb, np.zeros(N)).x, reference(pb), atol=1e-7)
+    assert sv._guess is not None
+    sv.reset()
+    assert sv._guess is None
+
+
+def test_dependent_guess_is_singular_not_accepted():
+    pb = PROBLEMS[-1]
+    G = np.vstack([pb.G, pb.G[:1]])  # a duplicated row: guessing both makes the KKT matrix singular
+    h = np.concatenate([pb.h, pb.h[:1]])
+    dup = QPProblem(pb.P, pb.q, G, h, pb.A, pb.b, pb.lb, pb.ub)
+    code, _ = _certify(dup, [0, pb.m], np.zeros(N))
+    assert code & SINGULAR or code == BOX_FAILED or code & VERIFIED_BAD
