@@ -1,20 +1,34 @@
 """Benchmark: the filtered step (the hot path), per component and per QP solver.
 
-    python baselines/bench_filter.py [--episodes 2] [--steps 300] [--dump-qps]
+    python baselines/bench_filter.py [--episodes 2] [--steps 300] [--cpu -1|N] [--dump-qps]
 
-Scenario: Track-v0 with the EE sweeping 0.5 m in 1 s through a stopped hand, then a
-hand approaching the wrist (rows active on many steps), the unified task controller as
-nominal, the TV-ZCBF filter with the paper objective (eq. 30). Reports, for each solver,
-filter time p50/p99 (µs) of its parts (model = RobotModel + SafetyContext, rows = T_s,
-solve = eq. 30 incl. verification), filter-only steps/s (1 / mean filter time), and the
-whole filtered loop's steps/s next to the bare env (same torques, no filter) measured in
-the same run. Writes baselines/results/bench_filter.json; ``--dump-qps`` also writes the
-real QPs to baselines/results/qp_samples.npz for bench_solvers.py.
+Scenario: Track-v0 with the EE sweeping 0.5 m in 1 s through a stopped hand, then a hand
+approaching the wrist (rows active on ~40% of the steps), the unified task controller as
+nominal, the TV-ZCBF filter with the paper objective (eq. 30).
+
+* **In the env loop**, for each solver: filter time p50/p90/p99 (µs) and its parts
+  (model = RobotModel + SafetyContext, shared with the controller as on a robot; rows = T_s;
+  solve = eq. 30 incl. verification), filter-only steps/s (1 / mean filter time), the
+  filtered loop's steps/s next to the bare env (same torques, no filter) and the share of
+  steps that called the QP backend (the rest are certified by stage 0 of the QP layer).
+* **Reference workload**: a fixed computation whose p50 is the default filter's, timed in
+  the same loop after each env step. Its p99/p50 is what the machine (VM jitter, caches
+  evicted by the simulator) does to a workload that never changes; read the filter's p99
+  against it.
+* **Filter alone on recorded states** (``SafetyFilter.filter_torque``, no env in the timed
+  loop, nothing shared): objective ``paper`` (the recorded controller steps) and ``task``
+  (an arbitrary nominal torque, e.g. an RL policy).
+
+The process is pinned to one CPU (``--cpu``, default the last allowed one; ``-1`` = no
+pinning): the target is "on one core", and on a 2-vCPU VM the first core also takes the
+interrupts. Writes ``baselines/results/bench_filter.json`` and ``.md``; ``--dump-qps``
+also writes the active-row QPs to ``baselines/results/qp_samples.npz`` for bench_solvers.py.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 
@@ -25,9 +39,10 @@ import hrc_gym  # noqa: F401
 from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
 from hrc_gym.control.unified import UnifiedTaskController
 from hrc_gym.envs.track import HOME_EE
-from hrc_gym.safety.qp import SOLVERS, save_samples
+from hrc_gym.safety.qp import DEFAULT_SOLVER, SOLVERS, save_samples
 
 RESULTS = Path(__file__).parent / "results"
+PARTS = ("filter_time_model", "filter_time_rows", "filter_time_solve", "filter_time")
 
 
 def scenarios():
@@ -37,56 +52,142 @@ def scenarios():
     yield dict(human=("approach", {"link": "wrist_2", "speed": 0.4, "start_time": 0.5}))
 
 
-def run(filter_name, solver, episodes, steps, problems=None):
-    rec = {k: [] for k in ("filter_time_model", "filter_time_rows", "filter_time_solve", "filter_time")}
-    statuses, n, wall = {}, 0, 0.0
+def episodes(episodes, filter_name=None, solver=None):
+    """Yield ``(env, controller, seed)`` for every scenario and episode."""
     for sc in scenarios():
         for ep in range(episodes):
             ctrl = UnifiedTaskController(solver=solver)
-            env = gym.make("hrc_gym/Track-v0", safety_filter=filter_name, filter_kwargs={"controller": ctrl, "solver": solver}, **sc)
-            _, info = env.reset(seed=ep)
-            t0 = time.perf_counter()
-            for _ in range(steps):
-                _, _, _, _, info = env.step(ctrl(info))
-                for k in rec:
-                    rec[k].append(info[k])
-                statuses[info["filter_status"]] = statuses.get(info["filter_status"], 0) + 1
-                if problems is not None and info["filter_active"]:
-                    problems.append(_filter(env).last_problem)
-            wall += time.perf_counter() - t0
-            n += steps
-            env.close()
-    out = {k: {"p50_us": float(np.percentile(v, 50) * 1e6), "p99_us": float(np.percentile(v, 99) * 1e6)} for k, v in rec.items()}
+            kw = {} if filter_name is None else {"safety_filter": filter_name, "filter_kwargs": {"controller": ctrl, "solver": solver}}
+            yield gym.make("hrc_gym/Track-v0", **kw, **sc), ctrl, ep
+
+
+def percentiles(times) -> dict:
+    t = np.asarray(times) * 1e6
+    return {"p50_us": float(np.percentile(t, 50)), "p90_us": float(np.percentile(t, 90)), "p99_us": float(np.percentile(t, 99))}
+
+
+def in_loop(filter_name, solver, n_episodes, steps, problems=None):
+    rec = {k: [] for k in PARTS}
+    stages, by_stage, n, wall = {}, {}, 0, 0.0
+    _warm_up(filter_name, solver)
+    for env, ctrl, seed in episodes(n_episodes, filter_name, solver):
+        _, info = env.reset(seed=seed)
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            _, _, _, _, info = env.step(ctrl(info))
+            for k in rec:
+                rec[k].append(info[k])
+            stages[info["filter_stage"]] = stages.get(info["filter_stage"], 0) + 1
+            by_stage.setdefault(info["filter_stage"], []).append(info["filter_time"])
+            if problems is not None and info["filter_active"]:
+                problems.append(_filter(env).last_problem)
+        wall += time.perf_counter() - t0
+        n += steps
+        env.close()
+    out = {k: percentiles(v) for k, v in rec.items()}
     out["filter_only_steps_per_s"] = float(1.0 / np.mean(rec["filter_time"]))
     out["filtered_loop_steps_per_s"] = n / wall
-    out["statuses"] = statuses
+    out["stages"] = stages
+    out["filter_time_by_stage"] = {k: percentiles(v) for k, v in by_stage.items()}
+    out["backend_share"] = sum(v for k, v in stages.items() if k in ("solver", "relaxed", "fallback")) / n
     return out
 
 
-def replay(solver, episodes, steps):
-    """The filter alone (``SafetyFilter.filter_torque``) on recorded states: no env in the
-    timed loop, so the numbers are the hot path itself."""
+def _warm_up(filter_name, solver, steps=50):
+    """One short untimed episode: loads the compiled kernels and the solver (first calls)."""
+    env, ctrl, seed = next(episodes(1, filter_name, solver))
+    _, info = env.reset(seed=seed)
+    for _ in range(steps):
+        _, _, _, _, info = env.step(ctrl(info))
+    env.close()
+
+
+def bare(n_episodes, steps, after_step=None):
+    """Bare env steps/s on recorded torques (same torques, no filter). With ``after_step``,
+    that function is timed after every env step instead (not counted in the steps/s)."""
+    n, wall, extra = 0, 0.0, []
+    for env, ctrl, seed in episodes(n_episodes):
+        _, info = env.reset(seed=seed)
+        torques = []
+        for _ in range(steps):
+            tau = ctrl(info)
+            torques.append(tau)
+            _, _, _, _, info = env.step(tau)
+        env.reset(seed=seed)
+        t0 = time.perf_counter()
+        for tau in torques:
+            env.step(tau)
+            if after_step is not None:
+                t1 = time.perf_counter()
+                after_step()
+                extra.append(time.perf_counter() - t1)
+        wall += time.perf_counter() - t0 - sum(extra[-steps:]) * (after_step is not None)
+        n += steps
+        env.close()
+    return n / wall, extra
+
+
+def reference_workload(target_s: float, n_episodes: int, steps: int):
+    """Times of a fixed computation (6x6 solves on fixed data) timed after each env step,
+    its repeat count calibrated in that same loop so that its p50 is ``target_s``."""
+    rng = np.random.default_rng(0)
+    M = rng.normal(size=(6, 6)) + 6 * np.eye(6)
+    b = rng.normal(size=6)
+    k = 10
+    for _ in range(2):  # calibrate (twice: the in-loop cost per repeat is not constant)
+        _, times = bare(1, steps, lambda: [np.linalg.solve(M, b) for _ in range(k)])
+        k = max(1, round(k * target_s / np.percentile(times, 50)))
+    return bare(n_episodes, steps, lambda: [np.linalg.solve(M, b) for _ in range(k)])[1]
+
+
+def record(n_episodes, steps):
+    """Inputs of every filter step of the in-loop scenario: ``(info, τ_nom, ControllerStep)``."""
     records = []
-    for sc in scenarios():
-        for ep in range(episodes):
-            ctrl = UnifiedTaskController(solver=solver)
-            env = gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"controller": ctrl, "solver": solver}, **sc)
-            _, info = env.reset(seed=ep)
-            for _ in range(steps):
-                tau = ctrl(info)
-                records.append((dict(info), tau))
-                _, _, _, _, info = env.step(tau)
-            env.close()
-    filt = _filter(gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"solver": solver, "objective": "task"}))
-    filt.reset(seed=0)
-    times = {k: [] for k in ("filter_time_model", "filter_time_rows", "filter_time_solve", "filter_time")}
-    for info, tau in records:
-        f = filt.filter_torque(tau, info)
-        for k in times:
-            times[k].append(f[k])
-    out = {k: {"p50_us": float(np.percentile(v, 50) * 1e6), "p99_us": float(np.percentile(v, 99) * 1e6)} for k, v in times.items()}
+    for env, ctrl, seed in episodes(n_episodes, "tvzcbf"):
+        _, info = env.reset(seed=seed)
+        for _ in range(steps):
+            tau = ctrl(info)
+            records.append((dict(info), tau, ctrl.last))
+            _, _, _, _, info = env.step(tau)
+        env.close()
+    return records
+
+
+def replay(records, solver, objective, repeats=3):
+    """The filter alone (``SafetyFilter.filter_torque``) on recorded states: no env in the
+    timed loop, nothing shared with the controller; ``repeats`` passes, times pooled."""
+    stub = _Recorded()
+    filt = _filter(gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf",
+                            filter_kwargs={"solver": solver, "objective": objective, "controller": stub}))
+    times = {k: [] for k in PARTS}
+    p99 = []
+    for i in range(repeats + 1):  # pass 0 warms up (first calls) and is not counted
+        filt.reset(seed=0)
+        run = []
+        for info, tau, last in records:
+            stub.last = last
+            filt.robot.forget()  # nothing shared: the model is evaluated by the filter
+            run.append(filt.filter_torque(tau, info))
+        if i:
+            p99.append(float(np.percentile([f["filter_time"] for f in run], 99) * 1e6))
+            for k in times:
+                times[k].extend(f[k] for f in run)
+    out = {k: percentiles(v) for k, v in times.items()}
     out["filter_only_steps_per_s"] = float(1.0 / np.mean(times["filter_time"]))
+    out["p99_per_pass_us"] = p99
     return out
+
+
+class _Recorded:
+    """Stands in for the controller: serves the recorded ``ControllerStep`` (objective "paper")."""
+
+    def __init__(self):
+        from hrc_gym.robot import RobotModel
+
+        self.robot, self.last = RobotModel(), None
+
+    def reset(self):
+        pass
 
 
 def _filter(env):
@@ -95,54 +196,69 @@ def _filter(env):
     return env
 
 
-def bare(episodes, steps):
-    n, wall = 0, 0.0
-    for sc in scenarios():
-        for ep in range(episodes):
-            ctrl = UnifiedTaskController()
-            env = gym.make("hrc_gym/Track-v0", **sc)
-            _, info = env.reset(seed=ep)
-            torques = []
-            for _ in range(steps):
-                tau = ctrl(info)
-                torques.append(tau)
-                _, _, _, _, info = env.step(tau)
-            env.reset(seed=ep)
-            t0 = time.perf_counter()
-            for tau in torques:
-                env.step(tau)
-            wall += time.perf_counter() - t0
-            n += steps
-            env.close()
-    return n / wall
+def pin_cpu(cpu: int) -> int | None:
+    if cpu == -1 or not hasattr(os, "sched_setaffinity"):
+        return None
+    cpu = max(os.sched_getaffinity(0)) if cpu is None else cpu
+    os.sched_setaffinity(0, {cpu})
+    return cpu
+
+
+def _row(name, r):
+    f = lambda k: f"{r[k]['p50_us']:.0f}/{r[k]['p99_us']:.0f}"  # noqa: E731
+    ft = r["filter_time"]
+    return (f"| {name} | {f('filter_time_model')} | {f('filter_time_rows')} | {f('filter_time_solve')} | "
+            f"{ft['p50_us']:.0f}/{ft['p90_us']:.0f}/{ft['p99_us']:.0f} | {r['filter_only_steps_per_s']:.0f} |")
+
+
+def report(res) -> str:
+    lines = [f"CPU: {res['cpu']}; bare env {res['bare_env_steps_per_s']:.0f} steps/s", "",
+             "In the env loop (paper objective; model shared with the controller):", "",
+             "| solver | model p50/p99 µs | rows p50/p99 | solve p50/p99 | filter p50/p90/p99 | filter steps/s | loop steps/s | loop/bare | backend calls |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for name, r in {**res["solvers"], "none (method I)": res["no_filter"]}.items():
+        lines.append(_row(name, r) + f" {r['filtered_loop_steps_per_s']:.0f} | "
+                     f"{r['filtered_loop_steps_per_s'] / res['bare_env_steps_per_s']:.2f} | {100 * r['backend_share']:.1f}% |")
+    d = res["solvers"][DEFAULT_SOLVER]
+    lines += ["", f"Default ({DEFAULT_SOLVER}) by QP stage (``info['filter_stage']``): " + "; ".join(
+        f"{k} {d['stages'][k]} steps, {v['p50_us']:.0f}/{v['p90_us']:.0f}/{v['p99_us']:.0f} µs"
+        for k, v in d["filter_time_by_stage"].items())]
+    ref = res["reference_workload"]
+    lines += ["", f"Reference workload (fixed computation, p50 = the default filter's, timed after each env step): "
+              f"p50/p90/p99 {ref['p50_us']:.0f}/{ref['p90_us']:.0f}/{ref['p99_us']:.0f} µs, p99/p50 {ref['p99_us'] / ref['p50_us']:.2f} "
+              f"(default filter: {res['default_p99_over_p50']:.2f})", "",
+              "Filter alone on recorded states (no env in the timed loop, nothing shared):", "",
+              "| solver, objective | model p50/p99 µs | rows p50/p99 | solve p50/p99 | filter p50/p90/p99 (pooled) | filter steps/s | p99 per pass |",
+              "|---|---|---|---|---|---|---|"]
+    for name, r in res["replay"].items():
+        lines.append(_row(name, r) + " " + ", ".join(f"{v:.0f}" for v in r["p99_per_pass_us"]) + " |")
+    return "\n".join(lines) + "\n"
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--episodes", type=int, default=2)
+    ap.add_argument("--episodes", type=int, default=3)
     ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--cpu", type=int, default=None, help="CPU to pin to (default: the last allowed; -1: none)")
     ap.add_argument("--dump-qps", action="store_true")
     args = ap.parse_args()
-    results = {"bare_env_steps_per_s": bare(args.episodes, args.steps), "solvers": {}}
+    res = {"cpu": pin_cpu(args.cpu), "solvers": {}}
     problems = [] if args.dump_qps else None
-    for solver in SOLVERS:
-        results["solvers"][solver] = run("tvzcbf", solver, args.episodes, args.steps, problems if solver == SOLVERS[0] else None)
-    results["no_filter"] = run("none", None, args.episodes, args.steps)
-    results["replay_task_objective"] = {s: replay(s, args.episodes, args.steps) for s in ("daqp", "clarabel")}
-    print(f"bare env: {results['bare_env_steps_per_s']:.0f} steps/s")
-    print(f"{'solver':24s} {'model p50/p99':>15s} {'rows p50/p99':>14s} {'solve p50/p99':>15s} {'filter p50/p99':>16s} {'filter/s':>9s} {'loop/s':>7s} {'loop/bare':>9s}")
-    for name, r in {**results["solvers"], "none (method I)": results["no_filter"]}.items():
-        f = lambda k: f"{r[k]['p50_us']:.0f}/{r[k]['p99_us']:.0f}"  # noqa: E731
-        print(
-            f"{name:24s} {f('filter_time_model'):>15s} {f('filter_time_rows'):>14s} {f('filter_time_solve'):>15s} {f('filter_time'):>16s} "
-            f"{r['filter_only_steps_per_s']:9.0f} {r['filtered_loop_steps_per_s']:7.0f} {r['filtered_loop_steps_per_s'] / results['bare_env_steps_per_s']:9.2f}"
-        )
-    print("filter alone on recorded states (objective='task'), no env in the loop:")
-    for name, r in results["replay_task_objective"].items():
-        f = lambda k: f"{r[k]['p50_us']:.0f}/{r[k]['p99_us']:.0f}"  # noqa: E731
-        print(f"{name:24s} {f('filter_time_model'):>15s} {f('filter_time_rows'):>14s} {f('filter_time_solve'):>15s} {f('filter_time'):>16s} {r['filter_only_steps_per_s']:9.0f}")
+    order = [DEFAULT_SOLVER] + [s for s in SOLVERS if s != DEFAULT_SOLVER]
+    for solver in order:
+        res["solvers"][solver] = in_loop("tvzcbf", solver, args.episodes, args.steps, problems if solver == DEFAULT_SOLVER else None)
+    res["no_filter"] = in_loop("none", None, args.episodes, args.steps)
+    default = res["solvers"][DEFAULT_SOLVER]["filter_time"]
+    res["bare_env_steps_per_s"] = bare(args.episodes, args.steps)[0]
+    res["reference_workload"] = percentiles(reference_workload(default["p50_us"] * 1e-6, args.episodes, args.steps))
+    res["default_p99_over_p50"] = default["p99_us"] / default["p50_us"]
+    records = record(args.episodes, args.steps)
+    res["replay"] = {f"{s}, {o}": replay(records, s, o) for s in (DEFAULT_SOLVER, "clarabel") for o in ("paper", "task")}
+    text = report(res)
+    print(text)
     RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "bench_filter.json").write_text(json.dumps(results, indent=2))
+    (RESULTS / "bench_filter.json").write_text(json.dumps(res, indent=2))
+    (RESULTS / "bench_filter.md").write_text(text)
     if problems:
         save_samples(RESULTS / "qp_samples.npz", problems)
         print(f"wrote {len(problems)} active-row QPs to {RESULTS / 'qp_samples.npz'}")

@@ -189,6 +189,10 @@ class RobotModel:
         extra = pin.Inertia(mass, np.zeros(3), np.zeros((3, 3)))
         self.model.inertias[self._tcp_joint] = self._bare_inertia + extra.se3Action(self._tcp_local)
         self.payload = mass
+        self.forget()
+
+    def forget(self) -> None:
+        """Drop the memo of the last :meth:`compute` (the next call evaluates afresh)."""
         self._last_key = None
 
     def compute(self, q, qd, q_extra=None, qd_extra=None, payload: float = 0.0) -> RobotState:

@@ -29,10 +29,19 @@ name other than ``"clarabel"`` (e.g. ``"daqp"``) is accepted as ``"qpsolvers:<na
 ``DEFAULT_SOLVER`` is the first installed one of ``_PREFERENCE`` (measured by
 ``baselines/bench_solvers.py``: fastest that agrees with clarabel to 1e-6).
 
-Stage 0 (before 1): when the minimiser of the objective under the equality rows alone (one
-KKT solve) lies inside the box and satisfies every inequality row, it is the optimum of the
-convex QP and is returned without calling a solver — the common case of a filter with no
-active row, which then returns the nominal torque exactly.
+Stage 0 (before 1), certified guesses (:mod:`hrc_gym.safety.qp_kkt`), no solver call:
+
+a. the active set of the last backend solution, while it lasts (``QPSolver`` remembers it;
+   ``reset()`` forgets; a solve that ends in (b) clears it): one KKT solve with those rows
+   and bounds held, returned only if it is primal feasible (``verify``) and its multipliers
+   are non-negative — then it is *the* optimum. Consecutive filter steps keep their active
+   set: on the Track benchmark ~91% of the steps with an active row end here (equal to
+   DAQP's solution to 1e-13);
+b. the caller's ``hint`` (a filter's nominal torque: the minimiser without the safety rows),
+   returned unchanged if it satisfies every row and the box; without a hint, the KKT point
+   with no active inequality (the equality-constrained minimiser), if verified.
+
+A guess that fails its certificate costs one compiled call and is never returned.
 
 Regularisation: the solvers in ``qp_qpsolvers.NEEDS_PD`` (quadprog, cvxopt, ecos) factorise
 ``P`` and need strict convexity. They get ``P + regularization·I`` plus the exact
@@ -50,16 +59,15 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
 from hrc_gym._trusted import trusted
 from hrc_gym.errors import UnknownNameError
 
-from .qp_check import BAD_EQUALITY, BAD_INEQUALITY, BOX_FAILED, NONFINITE, data_finite, verify
+from .qp_check import NONFINITE, Checked, accepted, bad_rows, check, data_finite, why
 from .qp_clarabel import ClarabelBackend
-from .qp_kkt import DUAL_INFEASIBLE, SINGULAR, active_set, certify
+from .qp_kkt import SINGULAR, active_set, certify
 from .qp_qpsolvers import QPSOLVERS_NAMES, QpsolversBackend
 
 try:
@@ -70,7 +78,7 @@ except ImportError:  # daqp is optional (the "solvers" extra)
     _DIRECT = ("clarabel",)
 
 __all__ = [
-    "DEFAULT_SOLVER", "SOLVERS", "QPProblem", "QPResult", "QPSolver",
+    "DEFAULT_SOLVER", "SOLVERS", "STAGES", "QPProblem", "QPResult", "QPSolver",
     "load_samples", "resolve_solver", "save_samples",
 ]
 
@@ -79,6 +87,9 @@ SOLVERS: tuple[str, ...] = _DIRECT + tuple(f"qpsolvers:{s}" for s in QPSOLVERS_N
 # Speed order measured by baselines/bench_solvers.py among solvers that agree with clarabel.
 _PREFERENCE = ("daqp", "qpsolvers:daqp", "qpsolvers:quadprog", "qpsolvers:piqp", "clarabel")
 DEFAULT_SOLVER: str = next(s for s in _PREFERENCE if s in SOLVERS)
+# QPResult.stage: stage 0a (the hint; the KKT point with no active row), 0b (the remembered
+# active set), 1 (the backend), 2, 3 (module docstring).
+STAGES = ("hint", "kkt", "warm", "solver", "relaxed", "fallback")
 
 
 def resolve_solver(name: str) -> str:
@@ -157,62 +168,14 @@ class QPResult:
     solve_time: float  # s, wall time of the whole solve() call
     solver: str
     message: str  # reason when not optimal
+    stage: str = "solver"  # where x came from: one of STAGES
 
     @property
     def ok(self) -> bool:
         return self.status == "optimal"
 
 
-_EMPTY = np.zeros(0, dtype=np.intp)
 _ACTIVE_TOL = 1e-9  # a row is in the remembered active set when this close to its bound
-
-
-def _bad_rows(M, r, res, x, tol):
-    """Indices of rows with ``res`` beyond ``tol·(1 + |r_i| + |M_i|·|x|)``; NaN is bad
-    (for messages; :func:`~hrc_gym.safety.qp_check.verify` decides)."""
-    if not res.size:
-        return _EMPTY
-    return np.flatnonzero(~(res <= tol * (1.0 + np.abs(r) + np.abs(M) @ np.abs(x))))
-
-
-class _Checked(NamedTuple):
-    """A candidate that passed the box test: ``x`` clipped to the box, ``r_in = G x - h``,
-    ``slack = max(r_in, 0)``, ``eq = max |A x - b|``, ``code`` of :func:`verify`."""
-
-    x: np.ndarray
-    r_in: np.ndarray
-    slack: np.ndarray
-    eq: float
-    code: int
-
-    @property
-    def verified(self) -> bool:
-        return not self.code & (BAD_INEQUALITY | BAD_EQUALITY | NONFINITE | DUAL_INFEASIBLE)
-
-
-def _check(pb: QPProblem, x, n, tol) -> _Checked | None:
-    """Verify a candidate (module docstring, stage 1); None if it fails the box or is absent."""
-    if x is None or x.shape[0] < n:
-        return None
-    x = np.ascontiguousarray(x[:n], dtype=np.float64)
-    m = pb.h.shape[0]
-    xc, r_in, slack = np.empty(n), np.empty(m), np.empty(m)
-    code, eq = verify(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, x, tol, xc, r_in, slack)
-    if code == BOX_FAILED:
-        return None
-    return _Checked(xc, r_in, slack, eq if math.isfinite(eq) else math.inf, code)
-
-
-def _accepted(chk: _Checked | None, hint) -> bool:
-    """Stage 0 accepts the hint only as it is (it must be the answer exactly); a KKT point
-    may touch the box by round-off (clipped)."""
-    return chk is not None and (chk.code == 0 or (hint is None and chk.verified))
-
-
-def _why(pb: QPProblem, c: _Checked, tol) -> str:
-    bad_in = _bad_rows(pb.G, pb.h, c.r_in, c.x, tol)
-    bad_eq = _bad_rows(pb.A, pb.b, np.abs(pb.A @ c.x - pb.b), c.x, tol)
-    return f"inequality rows {bad_in.tolist()}, equality rows {bad_eq.tolist()}"
 
 
 def _call(backend, args):
@@ -284,65 +247,67 @@ class QPSolver:
         pb, n, tol = problem, problem.n, self.tol
         if n != self.n:
             raise ValueError(f"QPSolver(n={self.n}) got a problem with n={n}")
-        # 0. guesses (module docstring): the hint or the equality-constrained minimiser,
-        #    then the remembered active set. A verified candidate also means finite data.
+        # 0. guesses (module docstring): the remembered active set while rows stay active,
+        #    then the hint (or the equality-constrained minimiser). A verified candidate also
+        #    means finite data.
+        if self.shortcut and self._guess is not None and (not pb.m or self._guess[0].max(initial=-1) < pb.m):
+            chk = self._certified(pb, self._guess)
+            if chk is not None and chk.verified:
+                return self._result(chk, "optimal", t0, "", "warm")
         chk = self._first_guess(pb, hint) if self.shortcut else None
-        if _accepted(chk, hint):
+        first = "hint" if hint is not None else "kkt"
+        if accepted(chk, hint):
             self._guess = None
-            return self._result(chk, "optimal", t0, "")
+            return self._result(chk, "optimal", t0, "", first)
         if (chk is None or chk.code & NONFINITE) and not data_finite(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub):
             pb = _finite_or_none(pb)  # only +inf in h can be repaired
             if pb is None:
                 return self._fallback(problem, fallback, t0, "non-finite problem data")
             chk = self._first_guess(pb, hint) if self.shortcut else None
-            if _accepted(chk, hint):
-                return self._result(chk, "optimal", t0, "")
-        if self.shortcut and self._guess is not None and (not pb.m or self._guess[0].max(initial=-1) < pb.m):
-            chk = self._certified(pb, self._guess)
-            if chk is not None and chk.verified:
-                return self._result(chk, "optimal", t0, "")
+            if accepted(chk, hint):
+                return self._result(chk, "optimal", t0, "", first)
         # 1. hard QP
         x, msg = _call(self._backend, (pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub))
-        chk = _check(pb, x, n, tol)
+        chk = check(pb, x, n, tol)
         if chk is None:
             reason = f"hard QP failed ({msg})"
         elif chk.verified:
             self._remember(pb, chk.x)
             return self._result(chk, "optimal", t0, "")
         else:
-            reason = f"hard QP solution not verified ({_why(pb, chk, tol)})"
+            reason = f"hard QP solution not verified ({why(pb, chk, tol)})"
         # 2. relaxed QP
         x, msg = _call(self._backend, self._relaxed(pb))
-        chk = _check(pb, x, n, tol)
+        chk = check(pb, x, n, tol)
         if chk is None:
             return self._fallback(problem, fallback, t0, f"{reason}; relaxed QP failed ({msg})")
-        bad_in = _bad_rows(pb.G, pb.h, chk.r_in, chk.x, tol)
-        bad_eq = _bad_rows(pb.A, pb.b, np.abs(pb.A @ chk.x - pb.b), chk.x, tol)
+        bad_in = bad_rows(pb.G, pb.h, chk.r_in, chk.x, tol)
+        bad_eq = bad_rows(pb.A, pb.b, np.abs(pb.A @ chk.x - pb.b), chk.x, tol)
         parts = [f"violated inequality rows {bad_in.tolist()} (max {chk.slack.max():.3g})"
                  if bad_in.size else "no inequality row violated"]
         if bad_eq.size:
             parts.append(f"violated equality rows {bad_eq.tolist()} (max {chk.eq:.3g})")
-        return self._result(chk, "relaxed", t0, f"relaxed: {'; '.join(parts)}; {reason}")
+        return self._result(chk, "relaxed", t0, f"relaxed: {'; '.join(parts)}; {reason}", "relaxed")
 
-    def _first_guess(self, pb: QPProblem, hint) -> _Checked | None:
+    def _first_guess(self, pb: QPProblem, hint) -> Checked | None:
         """Stage-0 candidate: the hint, else the KKT point with no active inequality."""
-        return _check(pb, hint, pb.n, self.tol) if hint is not None else self._certified(pb, self._no_guess)
+        return check(pb, hint, pb.n, self.tol) if hint is not None else self._certified(pb, self._no_guess)
 
-    def _certified(self, pb: QPProblem, guess) -> _Checked | None:
+    def _certified(self, pb: QPProblem, guess) -> Checked | None:
         """The KKT point of an active-set guess with its certificate (``qp_kkt.certify``)."""
         n, m = pb.n, pb.m
         x, xc, r_in, slack = np.empty(n), np.empty(n), np.empty(m), np.empty(m)
         code, eq = certify(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, guess[0], guess[1], self.tol, x, xc, r_in, slack)
         if code < 0 or code & SINGULAR:
             return None
-        return _Checked(xc, r_in, slack, eq if math.isfinite(eq) else math.inf, code)
+        return Checked(xc, r_in, slack, eq if math.isfinite(eq) else math.inf, code)
 
     def _remember(self, pb: QPProblem, x: np.ndarray) -> None:
         rows, box = active_set(pb.G, pb.h, x, pb.lb, pb.ub, _ACTIVE_TOL)
         self._guess = (rows, box) if rows.size or box.any() else None
 
-    def _result(self, chk: _Checked, status: str, t0: float, message: str) -> QPResult:
-        return QPResult(chk.x, status, chk.slack, chk.eq, chk.r_in, time.perf_counter() - t0, self.solver, message)
+    def _result(self, chk: Checked, status: str, t0: float, message: str, stage: str = "solver") -> QPResult:
+        return QPResult(chk.x, status, chk.slack, chk.eq, chk.r_in, time.perf_counter() - t0, self.solver, message, stage)
 
     def _relaxed(self, pb: QPProblem):
         """Relaxed QP in the variables z = [τ; s] (equality slack e eliminated)."""
@@ -374,7 +339,7 @@ class QPSolver:
             eq = _max(pb.A @ x - pb.b)
         r_in[~np.isfinite(r_in)] = np.inf  # cannot be evaluated: report as violated
         return QPResult(x, "fallback", np.maximum(r_in, 0.0), eq, r_in, time.perf_counter() - t0,
-                        self.solver, f"fallback torque returned: {reason}")
+                        self.solver, f"fallback torque returned: {reason}", "fallback")
 
 
 def save_samples(path, problems: list[QPProblem]) -> None:

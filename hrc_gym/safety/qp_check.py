@@ -1,8 +1,11 @@
-"""Compiled (numba) checks of :mod:`hrc_gym.safety.qp`: data finiteness and the verification
-of a candidate solution (module docstring of ``qp``, stage 1). One call each, so that the
-common filter step (no active row) costs two compiled calls instead of ~20 numpy ops.
+"""Checks of :mod:`hrc_gym.safety.qp`: data finiteness and the verification of a candidate
+solution (module docstring of ``qp``, stage 1), compiled (numba) so that the common filter
+step costs one call instead of ~20 numpy ops, and their Python-side helpers.
 """
 from __future__ import annotations
+
+import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -14,6 +17,8 @@ BAD_EQUALITY = 2
 
 CLIPPED = 4
 NONFINITE = 8
+DUAL_INFEASIBLE = 32  # set by qp_kkt.certify
+_EMPTY = np.zeros(0, dtype=np.intp)
 
 
 @numba.njit(cache=True, inline="always")
@@ -76,3 +81,51 @@ def verify(P, q, G, h, A, b, lb, ub, x, tol, xc, r_in, slack):
         if not r <= tol * scale:
             code |= BAD_EQUALITY
     return code, eq_max
+
+
+def bad_rows(M, r, res, x, tol):
+    """Indices of rows with ``res`` beyond ``tol·(1 + |r_i| + |M_i|·|x|)``; NaN is bad
+    (for messages; :func:`~hrc_gym.safety.qp_check.verify` decides)."""
+    if not res.size:
+        return _EMPTY
+    return np.flatnonzero(~(res <= tol * (1.0 + np.abs(r) + np.abs(M) @ np.abs(x))))
+
+
+class Checked(NamedTuple):
+    """A candidate that passed the box test: ``x`` clipped to the box, ``r_in = G x - h``,
+    ``slack = max(r_in, 0)``, ``eq = max |A x - b|``, ``code`` of :func:`verify`."""
+
+    x: np.ndarray
+    r_in: np.ndarray
+    slack: np.ndarray
+    eq: float
+    code: int
+
+    @property
+    def verified(self) -> bool:
+        return not self.code & (BAD_INEQUALITY | BAD_EQUALITY | NONFINITE | DUAL_INFEASIBLE)
+
+
+def check(pb, x, n, tol) -> Checked | None:
+    """Verify a candidate (module docstring, stage 1); None if it fails the box or is absent."""
+    if x is None or x.shape[0] < n:
+        return None
+    x = np.ascontiguousarray(x[:n], dtype=np.float64)
+    m = pb.h.shape[0]
+    xc, r_in, slack = np.empty(n), np.empty(m), np.empty(m)
+    code, eq = verify(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, x, tol, xc, r_in, slack)
+    if code == BOX_FAILED:
+        return None
+    return Checked(xc, r_in, slack, eq if math.isfinite(eq) else math.inf, code)
+
+
+def accepted(chk: Checked | None, hint) -> bool:
+    """Stage 0 accepts the hint only as it is (it must be the answer exactly); a KKT point
+    may touch the box by round-off (clipped)."""
+    return chk is not None and (chk.code == 0 or (hint is None and chk.verified))
+
+
+def why(pb, c: Checked, tol) -> str:
+    bad_in = bad_rows(pb.G, pb.h, c.r_in, c.x, tol)
+    bad_eq = bad_rows(pb.A, pb.b, np.abs(pb.A @ c.x - pb.b), c.x, tol)
+    return f"inequality rows {bad_in.tolist()}, equality rows {bad_eq.tolist()}"

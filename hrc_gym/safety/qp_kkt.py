@@ -21,10 +21,44 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .qp_check import verify
+from .qp_check import DUAL_INFEASIBLE, verify
 
 SINGULAR = 16
-DUAL_INFEASIBLE = 32
+
+
+@numba.njit(cache=True)
+def _solve_in_place(K, rhs) -> bool:
+    """``rhs <- K^-1 rhs`` by Gaussian elimination with partial pivoting (K is overwritten);
+    False if a pivot is below ``1e-13 max|K|`` (singular: dependent active constraints)."""
+    N = rhs.shape[0]
+    scale = 0.0
+    for i in range(N):
+        for j in range(N):
+            scale = max(scale, abs(K[i, j]))
+    for c in range(N):
+        piv, best = c, abs(K[c, c])
+        for r in range(c + 1, N):
+            if abs(K[r, c]) > best:
+                piv, best = r, abs(K[r, c])
+        if not best > 1e-13 * scale:
+            return False
+        if piv != c:
+            for j in range(c, N):
+                K[c, j], K[piv, j] = K[piv, j], K[c, j]
+            rhs[c], rhs[piv] = rhs[piv], rhs[c]
+        inv = 1.0 / K[c, c]
+        for r in range(c + 1, N):
+            f = K[r, c] * inv
+            if f != 0.0:
+                for j in range(c + 1, N):
+                    K[r, j] -= f * K[c, j]
+                rhs[r] -= f * rhs[c]
+    for c in range(N - 1, -1, -1):
+        s = rhs[c]
+        for j in range(c + 1, N):
+            s -= K[c, j] * rhs[j]
+        rhs[c] = s / K[c, c]
+    return True
 
 
 @numba.njit(cache=True)
@@ -61,10 +95,9 @@ def kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult):
             K[r, j] = K[j, r] = float(box[j])
             rhs[r] = ub[j] if box[j] > 0 else -lb[j]
             r += 1
-    try:
-        sol = np.linalg.solve(K, rhs)
-    except Exception:  # noqa: BLE001 - singular system (dependent active constraints)
+    if not _solve_in_place(K, rhs):
         return -1
+    sol = rhs
     for i in range(n):
         x[i] = sol[i]
     for i in range(k + nb):

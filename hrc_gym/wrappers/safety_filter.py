@@ -25,7 +25,10 @@ verifies the solution, else solves a relaxed problem (slack on the rows, flagged
 ``"relaxed"``), else returns the documented *fallback*: a joint-space brake
 ``τ = C q̇ + G + D q̇ - M K_b q̇`` (``K_b = 10`` 1/s), clipped to the limits (``"fallback"``).
 
-``info`` gains, every step: ``filter``, ``filter_status``, ``filter_objective``,
+``info`` gains, every step: ``filter``, ``filter_status``, ``filter_stage`` (where the torque
+came from: ``"hint"`` = the nominal torque, no row active; ``"warm"`` = the last step's active
+set, certified; ``"solver"``; ``"relaxed"``; ``"fallback"``; :data:`hrc_gym.safety.qp.STAGES`),
+``filter_objective``,
 ``filter_slack`` (max row violation of the returned τ), ``filter_solve_time``,
 ``filter_time`` and its parts ``filter_time_model``, ``filter_time_rows``,
 ``filter_time_solve`` (s), ``tau_nominal``, ``tau``, ``filter_correction``
@@ -169,6 +172,7 @@ class SafetyFilter(gym.Wrapper):
         fields = {
             "filter": self.name,
             "filter_status": res.status,
+            "filter_stage": res.stage,
             "filter_objective": mode,
             "filter_slack": float(res.slack.max()) if res.slack.size else 0.0,
             "filter_message": res.message,

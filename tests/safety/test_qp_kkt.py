@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from hrc_gym.safety.qp import QPProblem, QPSolver
-from hrc_gym.safety.qp_kkt import DUAL_INFEASIBLE, SINGULAR, active_set, certify
-from hrc_gym.safety.qp_check import BAD_INEQUALITY, BOX_FAILED
+from hrc_gym.safety.qp_check import BAD_INEQUALITY, BOX_FAILED, DUAL_INFEASIBLE
+from hrc_gym.safety.qp_kkt import SINGULAR, active_set, certify
 from tests.safety.test_qp import N, PROBLEMS, random_problem, reference
 
 VERIFIED_BAD = BAD_INEQUALITY | DUAL_INFEASIBLE | SINGULAR
@@ -68,14 +68,18 @@ def test_remembered_active_set_skips_the_backend_and_matches_it():
     solve = fast._backend.solve
     fast._backend.solve = lambda *a: calls.append(1) or solve(*a)
     steps = active = 0
+    stages = []
     for pb in _moving_problems(np.random.default_rng(2)):
         r, ref = fast.solve(pb, np.zeros(N)), exact.solve(pb, np.zeros(N))
-        assert r.status == ref.status == "optimal"
+        assert r.status == ref.status == "optimal" and ref.stage == "solver"
+        stages.append(r.stage)
         np.testing.assert_allclose(r.x, ref.x, atol=1e-8)
         steps += 1
         active += bool(np.any(ref.residual > -1e-7))
     assert active > steps // 2  # the sequence exercises active rows...
     assert len(calls) < active // 3  # ...and most of those steps are certified without DAQP
+    assert stages.count("solver") == len(calls) and stages.count("warm") > active // 2
+    assert set(stages) <= {"kkt", "warm", "solver"}
 
 
 def test_wrong_remembered_set_is_harmless_and_reset_forgets():
