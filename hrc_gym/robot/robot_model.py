@@ -124,6 +124,7 @@ class RobotModel:
         if self.model.nq != self.model.nv:
             raise ValueError(f"{path}: only 1-DOF joints are supported (nq = {self.model.nq}, nv = {self.model.nv})")
         self._zero_extra = np.zeros(self.n_extra)
+        self._qf, self._vf = np.zeros(self.model.nq), np.zeros(self.model.nv)
         # Geometry and limits read from the same file through MuJoCo's compiler.
         mj = mujoco.MjModel.from_xml_path(str(path))
         self.capsule_names: tuple[str, ...] = tuple(
@@ -209,14 +210,22 @@ class RobotModel:
         if key == self._last_key:  # same state as the last call (controller, then filter)
             return self._last_state
         model, data = self.model, self.data
-        qf, vf = self._full(q, qd, q_extra, qd_extra)
         n, K = self.n, self.n_capsules
+        nb, ne = 8 * n, 8 * self.n_extra  # expected float64 byte counts
+        if len(key[0]) != nb or len(key[1]) != nb or (key[2] is not None and len(key[2]) != ne) or (
+                key[3] is not None and len(key[3]) != ne):
+            self._full(q, qd, q_extra, qd_extra)  # raises the descriptive shape error
+            raise ValueError(f"extra joints need {self.n_extra} values each")
+        qf, vf = self._qf, self._vf  # Pinocchio's input buffers (the state gets copies)
+        qf[:n], vf[:n] = q, qd
+        qf[n:] = 0.0 if q_extra is None else q_extra
+        vf[n:] = 0.0 if qd_extra is None else qd_extra
         pin.crba(model, data, qf)  # data.M (upper triangle at least)
         pin.nonLinearEffects(model, data, qf, vf)  # data.nle = C q̇ + G
         pin.computeJointJacobiansTimeVariation(model, data, qf, vf)  # kinematics, data.J (WORLD), data.dJ
         e = np.empty
         st = RobotState(
-            q=qf[:n], qd=vf[:n], M=e((n, n)), Minv=e((n, n)), qdd_free=e(n), bias=e(n), damping=self.damping,
+            q=qf[:n].copy(), qd=vf[:n].copy(), M=e((n, n)), Minv=e((n, n)), qdd_free=e(n), bias=e(n), damping=self.damping,
             ee_pos=e(3), ee_rot=e((3, 3)), ee_vel=e(3), ee_omega=e(3), J_v=e((3, n)), J_w=e((3, n)),
             ee_dJdq_v=e(3), ee_dJdq_w=e(3), cap_pos=e((K, 2, 3)), cap_vel=e((K, 2, 3)), cap_jac=e((K, 2, 3, n)),
             cap_dJdq=e((K, 2, 3)),
