@@ -303,8 +303,11 @@ class QPSolver:
         return Checked(xc, r_in, slack, eq if math.isfinite(eq) else math.inf, code)
 
     def _remember(self, pb: QPProblem, x: np.ndarray) -> None:
+        """Keep the active set of a verified backend solution for stage 0, unless it is empty
+        or has more constraints than variables (degenerate: its KKT system is singular)."""
         rows, box = active_set(pb.G, pb.h, x, pb.lb, pb.ub, _ACTIVE_TOL)
-        self._guess = (rows, box) if rows.size or box.any() else None
+        k = rows.size + int(np.count_nonzero(box))
+        self._guess = (rows, box) if 0 < k and k + pb.p <= pb.n else None
 
     def _result(self, chk: Checked, status: str, t0: float, message: str, stage: str = "solver") -> QPResult:
         return QPResult(chk.x, status, chk.slack, chk.eq, chk.r_in, time.perf_counter() - t0, self.solver, message, stage)

@@ -54,6 +54,7 @@ def _directions() -> tuple[np.ndarray, float]:
 
 
 DIRECTIONS, CIRCUMRADIUS = _directions()
+LABELS = tuple(f"ssm_{k}" for k in range(len(DIRECTIONS)))
 
 
 class SSMSet(ZeroingBarrier):
@@ -76,7 +77,11 @@ class SSMSet(ZeroingBarrier):
         self.v_max, self.d_full, self.d_stop = float(v_max), float(d_full), float(d_stop)
 
     def speed_limit(self, d):
-        """``v̄_e(d)`` (m/s) and its slope ``v̄_e'(d)`` (1/s)."""
+        """``v̄_e(d)`` (m/s) and its slope ``v̄_e'(d)`` (1/s); vectorised over ``d``."""
+        if isinstance(d, float):  # the filter's hot path (one minimum distance)
+            slope = self.v_max / (self.d_full - self.d_stop)
+            inside = self.d_stop < d < self.d_full
+            return min(max(slope * (d - self.d_stop), 0.0), self.v_max), (slope if inside else 0.0)
         d = np.asarray(d, dtype=float)
         slope = self.v_max / (self.d_full - self.d_stop)
         inside = (d > self.d_stop) & (d < self.d_full)
@@ -103,14 +108,13 @@ class SSMSet(ZeroingBarrier):
         speed = float(np.sqrt(pe_dot @ pe_dot))
         JMinv = rs.J_v @ ctx.Minv
         acc0 = rs.J_v @ ctx.qdd0 + rs.ee_dJdq_v
-        info = {"d": np.array([d]), "v_limit": np.array([float(v_lim)]), "ee_speed": np.array([speed])}
+        info = {"d": np.array([d]), "v_limit": np.array([v_lim]), "ee_speed": np.array([speed])}
         if self.form == "norm":
-            h = np.array([0.5 * (float(v_lim) ** 2 - speed**2)])
+            h = np.array([0.5 * (v_lim**2 - speed**2)])
             Lg = -(pe_dot @ JMinv)[None, :]
-            drift = np.array([float(v_lim * slope * d_dot) - float(pe_dot @ acc0)])
+            drift = np.array([v_lim * slope * d_dot - float(pe_dot @ acc0)])
             return h, Lg, drift, ("ssm",), info
         U = DIRECTIONS
-        h = float(v_lim) / CIRCUMRADIUS - U @ pe_dot
-        drift = float(slope * d_dot) / CIRCUMRADIUS - U @ acc0
-        labels = tuple(f"ssm_{k}" for k in range(len(U)))
-        return h, -U @ JMinv, drift, labels, info
+        h = v_lim / CIRCUMRADIUS - U @ pe_dot
+        drift = (slope * d_dot) / CIRCUMRADIUS - U @ acc0
+        return h, -U @ JMinv, drift, LABELS, info

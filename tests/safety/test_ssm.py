@@ -76,3 +76,13 @@ def test_predicted_h_dot_matches_simulation_on_the_ramp(robot, form):
     dist = ssm.min_distance(ctx_at(d, 0.0))[0]
     assert 0.2 < dist < 0.7
     np.testing.assert_allclose(pred, h_dot_fd, rtol=1e-5, atol=1e-5)
+
+
+def test_speed_limit_scalar_path_equals_the_vectorised_one():
+    ssm = SSMSet(np.full(7, 0.05), v_max=0.5, d_full=0.7, d_stop=0.2)
+    d = np.linspace(-0.1, 1.0, 1101)
+    v, s = ssm.speed_limit(d)
+    for i in range(0, d.size, 7):
+        vi, si = ssm.speed_limit(float(d[i]))
+        assert vi == pytest.approx(v[i], abs=1e-15) and si == s[i]
+    assert v.min() == 0.0 and v.max() == 0.5
