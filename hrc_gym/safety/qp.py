@@ -31,15 +31,17 @@ name other than ``"clarabel"`` (e.g. ``"daqp"``) is accepted as ``"qpsolvers:<na
 
 Stage 0 (before 1), certified guesses (:mod:`hrc_gym.safety.qp_kkt`), no solver call:
 
-a. the active set of the last backend solution, while it lasts (``QPSolver`` remembers it;
-   ``reset()`` forgets; a solve that ends in (b) clears it): one KKT solve with those rows
-   and bounds held, returned only if it is primal feasible (``verify``) and its multipliers
-   are non-negative — then it is *the* optimum. Consecutive filter steps keep their active
-   set: on the Track benchmark ~91% of the steps with an active row end here (equal to
-   DAQP's solution to 1e-13);
+a. the active set of the last backend solution (``QPSolver`` remembers it; ``reset()``
+   forgets): one KKT solve with those rows and bounds held, returned only if it is primal
+   feasible (``verify``) and its multipliers are non-negative — then it is *the* optimum.
+   Consecutive filter steps keep their active set, and a row that becomes active again
+   usually brings back the same set: on the Track benchmark ~95% of the steps with an
+   active row end here (equal to DAQP's solution to 1e-13);
 b. the caller's ``hint`` (a filter's nominal torque: the minimiser without the safety rows),
    returned unchanged if it satisfies every row and the box; without a hint, the KKT point
    with no active inequality (the equality-constrained minimiser), if verified.
+
+(a) is tried first while it keeps winning, (b) first after a step that (b) won.
 
 A guess that fails its certificate costs one compiled call and is never returned.
 
@@ -216,6 +218,7 @@ class QPSolver:
         self.n, self.tol = int(n), float(tol)
         self.relax_weight, self.regularization = float(relax_weight), float(regularization)
         self._guess: tuple[np.ndarray, np.ndarray] | None = None  # active set of the last solve
+        self._warm_first = False  # try it before the hint (it won last time)
         self._no_guess = (np.zeros(0, dtype=np.int64), np.zeros(self.n, dtype=np.int8))
         if self.solver == "clarabel":
             self._backend = ClarabelBackend()
@@ -236,7 +239,7 @@ class QPSolver:
     def reset(self) -> None:
         """Forget the remembered active set (stage 0); call between unrelated problems
         (e.g. at an episode reset). Results never depend on it, only the time."""
-        self._guess = None
+        self._guess, self._warm_first = None, False
 
     def solve(self, problem: QPProblem, fallback, hint: np.ndarray | None = None) -> QPResult:
         """``fallback``: the stage-3 torque, or a callable returning it (evaluated only when
@@ -247,17 +250,17 @@ class QPSolver:
         pb, n, tol = problem, problem.n, self.tol
         if n != self.n:
             raise ValueError(f"QPSolver(n={self.n}) got a problem with n={n}")
-        # 0. guesses (module docstring): the remembered active set while rows stay active,
-        #    then the hint (or the equality-constrained minimiser). A verified candidate also
-        #    means finite data.
-        if self.shortcut and self._guess is not None and (not pb.m or self._guess[0].max(initial=-1) < pb.m):
+        # 0. guesses (module docstring): the remembered active set and the hint (or the
+        #    equality-constrained minimiser), in the order that won last time. A verified
+        #    candidate also means finite data.
+        if self.shortcut and self._warm_first and self._guess_fits(pb):
             chk = self._certified(pb, self._guess)
             if chk is not None and chk.verified:
                 return self._result(chk, "optimal", t0, "", "warm")
         chk = self._first_guess(pb, hint) if self.shortcut else None
         first = "hint" if hint is not None else "kkt"
         if accepted(chk, hint):
-            self._guess = None
+            self._warm_first = False
             return self._result(chk, "optimal", t0, "", first)
         if (chk is None or chk.code & NONFINITE) and not data_finite(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub):
             pb = _finite_or_none(pb)  # only +inf in h can be repaired
@@ -266,6 +269,11 @@ class QPSolver:
             chk = self._first_guess(pb, hint) if self.shortcut else None
             if accepted(chk, hint):
                 return self._result(chk, "optimal", t0, "", first)
+        if self.shortcut and not self._warm_first and self._guess_fits(pb):
+            chk = self._certified(pb, self._guess)  # rows active again: the same set as last time?
+            if chk is not None and chk.verified:
+                self._warm_first = True
+                return self._result(chk, "optimal", t0, "", "warm")
         # 1. hard QP
         x, msg = _call(self._backend, (pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub))
         chk = check(pb, x, n, tol)
@@ -273,6 +281,7 @@ class QPSolver:
             reason = f"hard QP failed ({msg})"
         elif chk.verified:
             self._remember(pb, chk.x)
+            self._warm_first = self._guess is not None
             return self._result(chk, "optimal", t0, "")
         else:
             reason = f"hard QP solution not verified ({why(pb, chk, tol)})"
@@ -288,6 +297,9 @@ class QPSolver:
         if bad_eq.size:
             parts.append(f"violated equality rows {bad_eq.tolist()} (max {chk.eq:.3g})")
         return self._result(chk, "relaxed", t0, f"relaxed: {'; '.join(parts)}; {reason}", "relaxed")
+
+    def _guess_fits(self, pb: QPProblem) -> bool:
+        return self._guess is not None and (not pb.m or self._guess[0].max(initial=-1) < pb.m)
 
     def _first_guess(self, pb: QPProblem, hint) -> Checked | None:
         """Stage-0 candidate: the hint, else the KKT point with no active inequality."""
