@@ -14,10 +14,25 @@ import gymnasium as gym
 from hrc_gym.errors import UnknownNameError
 
 
+def keywords(cls: type) -> list[str]:
+    """The keyword arguments ``cls(...)`` takes, following ``**kwargs`` forwarded to the base
+    classes' ``__init__`` (as the filters forward theirs to :class:`SafetyFilter`)."""
+    names: list[str] = []
+    for klass in cls.__mro__:
+        init = klass.__dict__.get("__init__")
+        if init is None:
+            continue
+        params = inspect.signature(init).parameters.values()
+        names += [p.name for p in params if p.name not in ("self", "env") and p.name not in names
+                  and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+        if not any(p.kind is p.VAR_KEYWORD for p in params):
+            break
+    return names
+
+
 def check_kwargs(cls: type, env_id: str, kwargs: dict) -> None:
     """Raise :class:`UnknownNameError` for a keyword ``cls`` does not take."""
-    params = inspect.signature(cls.__init__).parameters
-    valid = [p for p in params if p not in ("self", "env")]
+    valid = keywords(cls)
     for key in kwargs:
         if key not in valid:
             raise UnknownNameError(f"argument of {env_id}", key, valid)
@@ -34,7 +49,7 @@ def _make(cls: type, env_id: str, safety_filter: str | None, filter_kwargs: dict
 
     wrapper = get_filter(safety_filter)
     fkw = dict(filter_kwargs or {})
-    if "body_region" in kwargs and "body_region" in inspect.signature(wrapper.__init__).parameters:
+    if "body_region" in kwargs and "body_region" in keywords(wrapper):
         fkw.setdefault("body_region", kwargs["body_region"])
     check_kwargs(wrapper, f"the {safety_filter!r} filter", fkw)
     return wrapper(env, **fkw)

@@ -4,15 +4,15 @@ from __future__ import annotations
 import gymnasium as gym
 
 from hrc_gym.errors import UnknownNameError
-from hrc_gym.robot import RobotModel
+from typing import Unpack
+
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.body_regions import BodyRegion, get_region
 from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.iso15066 import Boundary
 from hrc_gym.safety.ssm import SSMSet
 from hrc_gym.safety.tvzcbf import TVZCBFSet
-from hrc_gym.wrappers.safety_filter import SafetyFilter
-from hrc_gym.wrappers.tracker import HumanTracker
+from hrc_gym.wrappers.safety_filter import FilterOptions, SafetyFilter
 
 
 class NoFilter(SafetyFilter):
@@ -26,7 +26,7 @@ class NoFilter(SafetyFilter):
 class TVZCBFFilter(SafetyFilter):
     """The proposed filter: the TV-ZCBF safety set ``T_s`` (eqs. 18-24) in eq. (30).
 
-    Extra args: ``body_region`` (default ``"hand"``, paper Table I), ``m_r`` (robot
+    Args (and those of :class:`SafetyFilter`, :class:`FilterOptions`): ``body_region`` (default ``"hand"``, paper Table I), ``m_r`` (robot
     effective mass in eq. 8, paper 15.4 kg), ``a_b`` (eq. 11, paper 0.18 m/s²), ``eps``
     (eq. 13, 0.1), ``lam`` (eq. 19, 10 1/s).
     """
@@ -42,13 +42,9 @@ class TVZCBFFilter(SafetyFilter):
         a_b: float = 0.18,
         eps: float = 0.1,
         lam: float = 10.0,
-        controller=None,
-        objective: str = "auto",
-        robot: RobotModel | None = None,
-        tracker: HumanTracker | None = None,
-        solver: str | None = None,
+        **common: Unpack[FilterOptions],
     ):
-        super().__init__(env, controller=controller, objective=objective, robot=robot, tracker=tracker, solver=solver)
+        super().__init__(env, **common)
         region = body_region if isinstance(body_region, BodyRegion) else get_region(body_region)
         self.boundary = Boundary.from_region(region, m_r=m_r, a_b=a_b, eps=eps)
         self.set = TVZCBFSet(self.boundary, self.robot.capsule_names, self.robot.capsule_radii, lam=lam)
@@ -73,13 +69,9 @@ class SSMFilter(SafetyFilter):
         d_stop: float = 0.2,
         lam: float = 10.0,
         form: str = "polytope",
-        controller=None,
-        objective: str = "auto",
-        robot: RobotModel | None = None,
-        tracker: HumanTracker | None = None,
-        solver: str | None = None,
+        **common: Unpack[FilterOptions],
     ):
-        super().__init__(env, controller=controller, objective=objective, robot=robot, tracker=tracker, solver=solver)
+        super().__init__(env, **common)
         self.set = SSMSet(self.robot.capsule_radii, v_max=v_max, d_full=d_full, d_stop=d_stop, lam=lam, form=form)
 
     def safety_rows(self, ctx: SafetyContext) -> Rows:

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypedDict
 
 import gymnasium as gym
 import numpy as np
@@ -66,6 +66,17 @@ def _active(labels: tuple[str, ...], residual: np.ndarray) -> tuple[str, ...]:
     """Labels of the rows at their bound: ``A_s τ + a_s = -residual <= ACTIVE_TOL``."""
     idx = np.flatnonzero(residual >= -ACTIVE_TOL)
     return tuple(labels[i] for i in idx) if idx.size else ()
+
+
+class FilterOptions(TypedDict, total=False):
+    """The options every filter takes (:class:`SafetyFilter`'s keyword arguments)."""
+
+    controller: Any  # UnifiedTaskController | None
+    objective: str
+    robot: RobotModel | None
+    tracker: HumanTracker | None
+    solver: str | None
+    joint_weight: np.ndarray | None
 
 
 class SafetyFilter(gym.Wrapper):
