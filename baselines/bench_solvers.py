@@ -22,8 +22,11 @@ a random interior torque satisfies (so every sample is feasible, many rows activ
 UR5e torque box ±(150, 150, 150, 28, 28, 28) N m.
 
 For every solver in ``SOLVERS``: p50/p99 wall time of the whole ``QPSolver.solve`` call
-(µs), status counts, max |x - x_clarabel| over samples, and whether it agrees with the
-direct clarabel backend to 1e-6 (same status on every sample and max diff <= 1e-6). Prints
+(µs; stage 0 off: every sample goes to the backend), status counts, max |x - x_clarabel| over
+the samples clarabel solves "optimal" (unique optimum), and whether it agrees with the
+direct clarabel backend to 1e-6 (same status on every sample, that max diff <= 1e-6, and on
+"relaxed" samples — infeasible safety rows, whose torque is not unique along the flat slack
+penalty — the same minimised violation ``max slack`` to 1e-6). Prints
 a table and writes ``baselines/results/bench_solvers.json`` including ``fastest_agreeing``,
 the name ``DEFAULT_SOLVER`` in ``hrc_gym/safety/qp.py`` should be set to.
 """
@@ -72,21 +75,25 @@ def bench(problems: list[QPProblem], solvers: list[str], warmup: int = 20) -> di
         sv = QPSolver(name, shortcut=False)
         for pb in problems[:warmup]:
             sv.solve(pb, np.zeros(pb.n))
-        times, diffs, statuses, same = [], [], {}, True
+        times, diffs, slack_diffs, statuses, same = [], [0.0], [0.0], {}, True
         for pb, r0 in zip(problems, ref):
             t0 = time.perf_counter()
             r = sv.solve(pb, np.zeros(pb.n))
             times.append(time.perf_counter() - t0)
             statuses[r.status] = statuses.get(r.status, 0) + 1
             same &= r.status == r0.status
-            diffs.append(float(np.max(np.abs(r.x - r0.x))))
+            if r0.status == "optimal":  # a unique optimum: compare the torques
+                diffs.append(float(np.max(np.abs(r.x - r0.x))))
+            elif r.status == r0.status:  # relaxed: the minimised violation is what is unique
+                slack_diffs.append(abs(float(r.slack.max()) - float(r0.slack.max())))
         t = np.array(times) * 1e6
-        dmax = max(diffs)
+        dmax, smax = max(diffs), max(slack_diffs)
         rows[name] = {
             "p50_us": float(np.percentile(t, 50)),
             "p99_us": float(np.percentile(t, 99)),
             "max_abs_diff": dmax,
-            "agrees": bool(same and dmax <= AGREE_TOL),
+            "max_relaxed_slack_diff": smax,
+            "agrees": bool(same and dmax <= AGREE_TOL and smax <= AGREE_TOL),
             "statuses": statuses,
         }
         print(f"{name:22s} {rows[name]['p50_us']:9.1f} {rows[name]['p99_us']:9.1f} "

@@ -77,7 +77,3 @@ class SafetyContext:
         if F_h.tobytes() != _ZERO3 or T_h.tobytes() != _ZERO3:  # no wrench (bitwise +0.0): skip
             qdd0 = qdd0 + robot.Minv @ (robot.J_v.T @ F_h + robot.J_w.T @ T_h)
         return trusted(cls, robot=robot, Minv=robot.Minv, qdd0=qdd0, F_h=F_h, T_h=T_h, hands=hands)
-
-    def point_accel_affine(self, J: np.ndarray, dJdq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """A point's acceleration ``p̈ = (J M^-1) τ + (J q̈_0 + J̇ q̇)``; returns both terms."""
-        return J @ self.Minv, J @ self.qdd0 + dJdq
