@@ -72,3 +72,23 @@ def test_step_before_reset_raises():
     env = NoFilter(StubEnv(), robot=ROBOT)
     with pytest.raises(gym.error.ResetNeeded):
         env.step(TAU_NOM)
+
+
+def test_user_filter_with_list_rows_goes_through_the_checked_problem():
+    """A subclass's own safety rows (here a joint-0 torque cap ``τ_0 <= 0.5`` as plain lists)
+    are converted and checked, and the QP enforces them."""
+    from hrc_gym.safety.barrier import Rows
+    from hrc_gym.wrappers import SafetyFilter
+
+    class CapJoint0(SafetyFilter):
+        name = "cap0"
+
+        def safety_rows(self, ctx):
+            return Rows(A=[[-1.0, 0, 0, 0, 0, 0]], a=[0.5], labels=("cap0",))
+
+    env = CapJoint0(StubEnv(), robot=ROBOT, objective="joint")
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(TAU_NOM)
+    assert info["tau"][0] == pytest.approx(0.5, abs=1e-9) and info["filter_active"] == ("cap0",)
+    np.testing.assert_allclose(info["tau"][1:], TAU_NOM[1:], atol=1e-9)
+    assert info["filter_stage"] in ("warm", "solver")
