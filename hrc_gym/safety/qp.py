@@ -41,7 +41,11 @@ b. the caller's ``hint`` (a filter's nominal torque: the minimiser without the s
    returned unchanged if it satisfies every row and the box; without a hint, the KKT point
    with no active inequality (the equality-constrained minimiser), if verified.
 
-(a) is tried first while it keeps winning, (b) first after a step that (b) won.
+(a) is tried first while it keeps winning, (b) first after a step that (b) won. If both fail,
+c. the remembered set (or the empty one) corrected once from its own KKT point — guessed
+   rows and bounds with negative multipliers dropped, violated ones added — and certified
+   the same way (``qp_kkt.corrected_guess``; one correction, never a loop: anything still
+   uncertified goes to the solver).
 
 A guess that fails its certificate costs one compiled call and is never returned.
 
@@ -69,7 +73,7 @@ from hrc_gym.errors import UnknownNameError
 
 from .qp_check import NONFINITE, Checked, accepted, bad_rows, check, data_finite, why
 from .qp_clarabel import ClarabelBackend
-from .qp_kkt import SINGULAR, active_set, certify
+from .qp_kkt import SINGULAR, active_set, certify, corrected_guess
 from .qp_qpsolvers import QPSOLVERS_NAMES, QpsolversBackend
 
 try:
@@ -89,9 +93,9 @@ SOLVERS: tuple[str, ...] = _DIRECT + tuple(f"qpsolvers:{s}" for s in QPSOLVERS_N
 # Speed order measured by baselines/bench_solvers.py among solvers that agree with clarabel.
 _PREFERENCE = ("daqp", "qpsolvers:daqp", "qpsolvers:quadprog", "qpsolvers:piqp", "clarabel")
 DEFAULT_SOLVER: str = next(s for s in _PREFERENCE if s in SOLVERS)
-# QPResult.stage: stage 0a (the hint; the KKT point with no active row), 0b (the remembered
-# active set), 1 (the backend), 2, 3 (module docstring).
-STAGES = ("hint", "kkt", "warm", "solver", "relaxed", "fallback")
+# QPResult.stage: stage 0 (the hint or the KKT point with no active row; the remembered
+# active set; its one correction), 1 (the backend), 2, 3 (module docstring).
+STAGES = ("hint", "kkt", "warm", "corrected", "solver", "relaxed", "fallback")
 
 
 def resolve_solver(name: str) -> str:
@@ -274,6 +278,14 @@ class QPSolver:
             if chk is not None and chk.verified:
                 self._warm_first = True
                 return self._result(chk, "optimal", t0, "", "warm")
+        if self.shortcut:  # the remembered set (or none), corrected once by its own KKT point
+            base = self._guess if self._guess_fits(pb) else self._no_guess
+            rows, box, changed = corrected_guess(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, base[0], base[1], tol)
+            if changed and 0 < rows.size + np.count_nonzero(box) <= n - pb.p:
+                chk = self._certified(pb, (rows, box))
+                if chk is not None and chk.verified:
+                    self._guess, self._warm_first = (rows, box), True
+                    return self._result(chk, "optimal", t0, "", "corrected")
         # 1. hard QP
         x, msg = _call(self._backend, (pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub))
         chk = check(pb, x, n, tol)

@@ -159,3 +159,64 @@ def active_set(G, h, x, lb, ub, tol):
         elif x[j] <= lb[j] + t:
             box[j] = -1
     return rows, box
+
+
+@numba.njit(cache=True)
+def corrected_guess(P, q, G, h, A, b, lb, ub, rows, box, tol):
+    """One correction of an active-set guess from its own KKT point: drop the guessed rows and
+    bounds whose multipliers are negative, add the rows and bounds the point violates.
+    Returns ``(rows', box', changed)``; the result is only a new guess for :func:`certify`
+    (``QPSolver`` tries it once, never iterates: anything uncertified goes to the solver)."""
+    n, m, k = q.shape[0], h.shape[0], rows.shape[0]
+    x = np.empty(n)
+    mult = np.empty(k + n)
+    if kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult) < 0:
+        return rows, box, False
+    scale = 1.0
+    for i in range(n):
+        scale = max(scale, abs(q[i]))
+        for j in range(n):
+            scale = max(scale, abs(P[i, j] * x[j]))
+    member = np.zeros(m, dtype=np.bool_)
+    changed = False
+    for i in range(k):
+        member[rows[i]] = mult[i] >= -tol * scale
+        changed |= not member[rows[i]]
+    new_box = box.copy()
+    c = k
+    for j in range(n):
+        if box[j] != 0:
+            if mult[c] < -tol * scale:
+                new_box[j] = 0
+                changed = True
+            c += 1
+    for i in range(m):
+        if member[i]:
+            continue
+        r, sc = -h[i], 1.0 + abs(h[i])
+        for j in range(n):
+            r += G[i, j] * x[j]
+            sc += abs(G[i, j] * x[j])
+        guessed = False
+        for g in range(k):
+            guessed |= rows[g] == i
+        if r > tol * sc and not guessed:
+            member[i] = True
+            changed = True
+    for j in range(n):
+        if box[j] == 0:
+            t = tol * (1.0 + max(abs(lb[j]), abs(ub[j])))
+            if x[j] > ub[j] + t:
+                new_box[j], changed = 1, True
+            elif x[j] < lb[j] - t:
+                new_box[j], changed = -1, True
+    count = 0
+    for i in range(m):
+        count += member[i]
+    out = np.empty(count, dtype=np.int64)
+    c = 0
+    for i in range(m):
+        if member[i]:
+            out[c] = i
+            c += 1
+    return out, new_box, changed

@@ -79,7 +79,7 @@ def test_remembered_active_set_skips_the_backend_and_matches_it():
     assert active > steps // 2  # the sequence exercises active rows...
     assert len(calls) < active // 3  # ...and most of those steps are certified without DAQP
     assert stages.count("solver") == len(calls) and stages.count("warm") > active // 2
-    assert set(stages) <= {"kkt", "warm", "solver"}
+    assert set(stages) <= {"kkt", "warm", "corrected", "solver"}
 
 
 def test_wrong_remembered_set_is_harmless_and_reset_forgets():
@@ -99,3 +99,22 @@ def test_dependent_guess_is_singular_not_accepted():
     dup = QPProblem(pb.P, pb.q, G, h, pb.A, pb.b, pb.lb, pb.ub)
     code, _ = _certify(dup, [0, pb.m], np.zeros(N))
     assert code & SINGULAR or code == BOX_FAILED or code & VERIFIED_BAD
+
+
+def test_one_correction_adds_violated_and_drops_negative_multiplier_rows():
+    """Separable QP ``min ½‖x - c‖²  s.t.  x_i <= h_i``: the active set is ``{i : c_i > h_i}``.
+    From the empty guess the KKT point is ``c`` (violated rows added); from the full guess it
+    is ``h`` with multipliers ``c - h`` (negative ones dropped): one correction is exact."""
+    from hrc_gym.safety.qp_kkt import corrected_guess
+
+    rng = np.random.default_rng(9)
+    c, h = rng.normal(size=N), rng.normal(size=N)
+    pb = QPProblem(np.eye(N), -c, np.eye(N), h, np.zeros((0, N)), np.zeros(0), np.full(N, -10.0), np.full(N, 10.0))
+    truth = np.flatnonzero(c > h)
+    for start in (np.zeros(0, dtype=np.int64), np.arange(N, dtype=np.int64)):
+        rows, box, changed = corrected_guess(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, start,
+                                             np.zeros(N, dtype=np.int8), 1e-9)
+        assert changed and list(rows) == list(truth) and not box.any()
+        code, x = _certify(pb, rows, box)
+        assert code == 0
+        np.testing.assert_allclose(x, np.minimum(c, h), atol=1e-12)

@@ -91,4 +91,4 @@ def test_user_filter_with_list_rows_goes_through_the_checked_problem():
     _, _, _, _, info = env.step(TAU_NOM)
     assert info["tau"][0] == pytest.approx(0.5, abs=1e-9) and info["filter_active"] == ("cap0",)
     np.testing.assert_allclose(info["tau"][1:], TAU_NOM[1:], atol=1e-9)
-    assert info["filter_stage"] in ("warm", "solver")
+    assert info["filter_stage"] in ("corrected", "solver")
