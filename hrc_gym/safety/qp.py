@@ -42,10 +42,10 @@ b. the caller's ``hint`` (a filter's nominal torque: the minimiser without the s
    with no active inequality (the equality-constrained minimiser), if verified.
 
 (a) is tried first while it keeps winning, (b) first after a step that (b) won. If both fail,
-c. the remembered set (or the empty one) corrected once from its own KKT point — guessed
-   rows and bounds with negative multipliers dropped, violated ones added — and certified
-   the same way (``qp_kkt.corrected_guess``; one correction, never a loop: anything still
-   uncertified goes to the solver).
+c. the remembered set, then the empty one, each corrected once from its own KKT point —
+   guessed rows and bounds with negative multipliers dropped, violated ones added — and
+   certified the same way (``qp_kkt.corrected_guess``; at most these two, never a loop:
+   anything still uncertified goes to the solver).
 
 A guess that fails its certificate costs one compiled call and is never returned.
 
@@ -278,14 +278,19 @@ class QPSolver:
             if chk is not None and chk.verified:
                 self._warm_first = True
                 return self._result(chk, "optimal", t0, "", "warm")
-        if self.shortcut:  # the remembered set (or none), corrected once by its own KKT point
-            base = self._guess if self._guess_fits(pb) else self._no_guess
+        # the remembered set and the empty one, each corrected once by its own KKT point
+        bases = ((self._guess, self._no_guess) if self._guess_fits(pb) else (self._no_guess,)) if self.shortcut else ()
+        tried = []
+        for base in bases:
             rows, box, changed = corrected_guess(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, base[0], base[1], tol)
-            if changed and 0 < rows.size + np.count_nonzero(box) <= n - pb.p:
-                chk = self._certified(pb, (rows, box))
-                if chk is not None and chk.verified:
-                    self._guess, self._warm_first = (rows, box), True
-                    return self._result(chk, "optimal", t0, "", "corrected")
+            key = (rows.tobytes(), box.tobytes())
+            if not changed or key in tried or not 0 < rows.size + np.count_nonzero(box) <= n - pb.p:
+                continue
+            tried.append(key)
+            chk = self._certified(pb, (rows, box))
+            if chk is not None and chk.verified:
+                self._guess, self._warm_first = (rows, box), True
+                return self._result(chk, "optimal", t0, "", "corrected")
         # 1. hard QP
         x, msg = _call(self._backend, (pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub))
         chk = check(pb, x, n, tol)
