@@ -29,24 +29,19 @@ name other than ``"clarabel"`` (e.g. ``"daqp"``) is accepted as ``"qpsolvers:<na
 ``DEFAULT_SOLVER`` is the first installed one of ``_PREFERENCE`` (measured by
 ``baselines/bench_solvers.py``: fastest that agrees with clarabel to 1e-6).
 
-Stage 0 (before 1), certified guesses (:mod:`hrc_gym.safety.qp_kkt`), no solver call:
+Stage 0 (before 1): certified guesses of the active set, no solver call
+(:mod:`hrc_gym.safety.qp_kkt`). A guess is solved as one KKT system with its rows and bounds
+held; the point is returned only if it is primal feasible (``verify``) and its multipliers
+are non-negative — then it is *the* optimum. In order:
 
-a. the active set of the last backend solution (``QPSolver`` remembers it; ``reset()``
-   forgets): one KKT solve with those rows and bounds held, returned only if it is primal
-   feasible (``verify``) and its multipliers are non-negative — then it is *the* optimum.
-   Consecutive filter steps keep their active set, and a row that becomes active again
-   usually brings back the same set: on the Track benchmark ~95% of the steps with an
-   active row end here (equal to DAQP's solution to 1e-13);
+a. the active set of the last solution (``QPSolver`` remembers it; ``reset()`` forgets);
 b. the caller's ``hint`` (a filter's nominal torque: the minimiser without the safety rows),
-   returned unchanged if it satisfies every row and the box; without a hint, the KKT point
-   with no active inequality (the equality-constrained minimiser), if verified.
+   returned unchanged if it satisfies every row and the box; without a hint, the empty set;
+c. the remembered set, then the empty one, each corrected once from its own KKT point
+   (negative multipliers dropped, violated rows and bounds added); at most these two.
 
-(a) is tried first while it keeps winning, (b) first after a step that (b) won. If both fail,
-c. the remembered set, then the empty one, each corrected once from its own KKT point —
-   guessed rows and bounds with negative multipliers dropped, violated ones added — and
-   certified the same way (``qp_kkt.corrected_guess``; at most these two, never a loop:
-   anything still uncertified goes to the solver).
-
+(b) goes first after a step that (b) won. On the Track benchmark (1 800 filter steps, 40%
+with active rows) 0.7% of the steps reach the solver; the rest match DAQP to 1e-13.
 A guess that fails its certificate costs one compiled call and is never returned.
 
 Regularisation: the solvers in ``qp_qpsolvers.NEEDS_PD`` (quadprog, cvxopt, ecos) factorise

@@ -26,8 +26,9 @@ verifies the solution, else solves a relaxed problem (slack on the rows, flagged
 ``τ = C q̇ + G + D q̇ - M K_b q̇`` (``K_b = 10`` 1/s), clipped to the limits (``"fallback"``).
 
 ``info`` gains, every step: ``filter``, ``filter_status``, ``filter_stage`` (where the torque
-came from: ``"hint"`` = the nominal torque, no row active; ``"warm"`` = the last step's active
-set, certified; ``"solver"``; ``"relaxed"``; ``"fallback"``; :data:`hrc_gym.safety.qp.STAGES`),
+came from: ``"hint"`` = the nominal torque, no row active; ``"warm"`` = the last solution's
+active set, ``"corrected"`` = a one-step correction of it, each certified by its KKT
+conditions; ``"solver"``; ``"relaxed"``; ``"fallback"``; :data:`hrc_gym.safety.qp.STAGES`),
 ``filter_objective``,
 ``filter_slack`` (max row violation of the returned τ), ``filter_solve_time``,
 ``filter_time`` and its parts ``filter_time_model``, ``filter_time_rows``,
