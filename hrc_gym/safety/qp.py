@@ -237,14 +237,15 @@ class QPSolver:
 
     def reset(self) -> None:
         """Forget the remembered active set (stage 0); call between unrelated problems
-        (e.g. at an episode reset). Results never depend on it, only the time."""
+        (e.g. at an episode reset). Only the time depends on it: an accepted guess is the
+        optimum (equal to the backend's to round-off, ~1e-13 on the filter's QPs)."""
         self._guess, self._warm_first = None, False
 
     def solve(self, problem: QPProblem, fallback, hint: np.ndarray | None = None) -> QPResult:
         """``fallback``: the stage-3 torque, or a callable returning it (evaluated only when
         needed). ``hint``: optional minimiser of the objective under the equality rows and
         the box alone (e.g. the nominal torque of a filter); if it satisfies every row it is
-        returned as the optimum (stage 0 without a KKT solve)."""
+        returned unchanged as the optimum (stage 0b)."""
         t0 = time.perf_counter()
         pb, n, tol = problem, problem.n, self.tol
         if n != self.n:
