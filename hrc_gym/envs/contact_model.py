@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 
 from hrc_gym.envs.scene_index import SceneIndex
+from hrc_gym.safety.kernels import pair_kinematics
 
 NEAR_CONTACT = 0.08  # m: pairs closer than this at the start of a control step are "near":
 # their solref is refreshed every physics step and their contacts measured. 8 cm covers a
@@ -51,6 +52,7 @@ class HandContactModel:
         self.zeta = float(zeta)
         self.m_h = float(model.body_subtreemass[index.hand_body])
         self.r_h = float(model.geom_size[index.hand_geom, 0])
+        self._r_h = np.full(len(index.capsule_geoms), self.r_h)
         self.impedance = model.pair_solimp[index.capsule_pairs, 0].copy()
         self._jacp = np.zeros((3, model.nv))
         self._tmp = np.zeros(model.nv)
@@ -75,20 +77,18 @@ class HandContactModel:
 
     def closest_points(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Surface distance ``d_i``, unit normal (hand -> link) and the capsule-surface
-        point nearest to the hand, for every capsule (current ``data``)."""
+        point nearest to the hand, for every capsule (current ``data``; eq. 5 through the
+        compiled pair kernel of :mod:`hrc_gym.safety.kernels`)."""
         ix, data = self.ix, self.data
-        p = data.xpos[ix.hand_body]
         a = data.site_xpos[ix.capsule_sites[:, 0]]
         b = data.site_xpos[ix.capsule_sites[:, 1]]
-        e = b - a
-        t = np.clip(np.einsum("ij,ij->i", p - a, e) / np.einsum("ij,ij->i", e, e), 0.0, 1.0)
-        c = a + t[:, None] * e
-        r = c - p
-        rho = np.linalg.norm(r, axis=1)
-        n = r / np.maximum(rho, 1e-12)[:, None]
-        dist = rho - ix.capsule_radii - self.r_h
-        surface = c - ix.capsule_radii[:, None] * n
-        return dist, n, surface
+        K = a.shape[0]
+        p = np.broadcast_to(data.xpos[ix.hand_body], (K, 3))
+        zero = np.zeros((K, 3))
+        t, _, n, dist, _, _, _, _ = pair_kinematics(p, zero, zero, a, zero, zero, b, zero, zero, ix.capsule_radii, self._r_h)
+        # n points from the capsule axis to the hand; the surface point faces the hand
+        surface = a + t[:, None] * (b - a) + ix.capsule_radii[:, None] * n
+        return dist, -n, surface
 
     @staticmethod
     def near(dist: np.ndarray) -> np.ndarray:

@@ -9,6 +9,7 @@ user manual.
 """
 from __future__ import annotations
 
+from types import MappingProxyType
 from typing import Any, Callable
 
 import mujoco
@@ -17,6 +18,7 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
+from hrc_gym._trusted import trusted
 from hrc_gym.assets import asset_path
 from hrc_gym.control.gripper import GripperLogic
 from hrc_gym.control.trajectory import TaskReference
@@ -121,6 +123,7 @@ class HRCEnv(MujocoEnv):
         self.model.body_inertia[hb] *= scale
         self.drive = hand_drive if hand_drive is not None else HandDrive(m_h=self.region.m_h)
         self.contact = HandContactModel(self.model, self.data, self.ix, k=self.region.k, zeta=contact_damping_ratio)
+        self._radii = MappingProxyType(dict(zip(names.CAPSULES, self.ix.capsule_radii.tolist())))
         self.grasp = GraspAssist(self.model, self.data, self.ix)
         self.monitor = SafetyMonitor(self.region)
         self.gripper = GripperLogic()
@@ -181,17 +184,20 @@ class HRCEnv(MujocoEnv):
         return {c: (sx[s[0]].copy(), sx[s[1]].copy()) for c, s in zip(names.CAPSULES, self.ix.capsule_sites)}
 
     def _human_context(self) -> HumanContext:
+        """This step's context from the simulator (copies of its buffers; no validation: the
+        simulator's state is finite and shaped, checked by ``step`` for divergence)."""
         d, ix = self.data, self.ix
         forces = self._meas["contact_forces"]
-        return HumanContext(
-            t=self.t,
-            p=d.qpos[ix.hand_qpos],
-            v=d.qvel[ix.hand_qvel],
-            ee_pos=d.site_xpos[ix.ee_site],
+        return trusted(
+            HumanContext,
+            t=float(self.t),
+            p=d.qpos[ix.hand_qpos].copy(),
+            v=d.qvel[ix.hand_qvel].copy(),
+            ee_pos=d.site_xpos[ix.ee_site].copy(),
             ee_vel=self._ee_velocity(),
-            ee_rot=d.site_xmat[ix.ee_site].reshape(3, 3),
+            ee_rot=d.site_xmat[ix.ee_site].reshape(3, 3).copy(),
             segments=self._segments(),
-            radii=dict(zip(names.CAPSULES, ix.capsule_radii.tolist())),
+            radii=self._radii,
             r_h=self.contact.r_h,
             contact_force=float(forces.max()),
             in_contact_with=tuple(c for c, f in zip(names.CAPSULES, forces) if f > 0.0),

@@ -1,7 +1,8 @@
 """SafetyMonitor: the benchmark's ground-truth safety check behind ``info["cost"]``.
 
 Independent of any filter, from the simulator's true state: for every capsule ``i``,
-the approach velocity ``v_i = ḋ_i`` (eq. 6, with MuJoCo's site velocities) against the
+the approach velocity ``v_i = ḋ_i`` (eq. 6, with MuJoCo's site positions and velocities, through
+the compiled pair kernel of :mod:`hrc_gym.safety.kernels`) against the
 ISO/TS 15066 boundary ``v̄(d_i)`` (eq. 13) of the env's body region (paper defaults
 ``m_r = 15.4`` kg, ``a_b = 0.18`` m/s², ``ε = 0.1``), and the peak contact force of the
 step against ``F_c``. A step *violates* the safety definition (``cost = 1``) if
@@ -17,7 +18,7 @@ import numpy as np
 
 from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.safety.body_regions import BodyRegion
-from hrc_gym.safety.geometry import distance_rate, segment_distance_batch
+from hrc_gym.safety.kernels import pair_kinematics
 from hrc_gym.safety.iso15066 import Boundary
 
 
@@ -26,28 +27,33 @@ class SafetyMonitor:
         self.region = region
         self.boundary = Boundary.from_region(region, m_r=m_r, a_b=a_b, eps=eps)
         self.v_tol = float(v_tol)
-        self._v6 = np.zeros(6)
 
-    def _site_vel(self, model, data, site: int) -> np.ndarray:
-        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, self._v6, 0)
-        return self._v6[3:].copy()
+    @staticmethod
+    def site_velocities(model, data, sites: np.ndarray) -> np.ndarray:
+        """World linear velocities of ``sites`` (K, 3), all at once: what
+        ``mj_objectVelocity(..., mjOBJ_SITE, ..., 0)`` returns per site, from the bodies'
+        com-based spatial velocities ``cvel = [ω; v]`` taken at their subtree's root com."""
+        body = model.site_bodyid[sites]
+        cvel = data.cvel[body]
+        arm = data.site_xpos[sites] - data.subtree_com[model.body_rootid[body]]
+        return cvel[:, 3:] + np.cross(cvel[:, :3], arm)
 
     def evaluate(self, model: mujoco.MjModel, data: mujoco.MjData, ix: SceneIndex, r_h: float, peak_forces: np.ndarray) -> dict:
         sites = ix.capsule_sites
         a, b = data.site_xpos[sites[:, 0]], data.site_xpos[sites[:, 1]]
-        va = np.array([self._site_vel(model, data, int(s)) for s in sites[:, 0]])
-        vb = np.array([self._site_vel(model, data, int(s)) for s in sites[:, 1]])
+        v_sites = self.site_velocities(model, data, sites.reshape(-1)).reshape(-1, 2, 3)
+        va, vb = v_sites[:, 0], v_sites[:, 1]
         K = len(sites)
-        p = np.repeat(data.xpos[ix.hand_body][None, :], K, axis=0)
-        pv = np.repeat(data.qvel[ix.hand_qvel][None, :], K, axis=0)
-        sd = segment_distance_batch(p, a, b, ix.capsule_radii, r_h)
-        v = distance_rate(sd, pv, va, vb)
-        v_bar = self.boundary.v_bar(sd.d)
+        p = np.broadcast_to(data.xpos[ix.hand_body], (K, 3))
+        pv = np.broadcast_to(data.qvel[ix.hand_qvel], (K, 3))
+        zero = np.zeros((K, 3))
+        _, _, _, d, _, v, _, _ = pair_kinematics(p, pv, zero, a, va, zero, b, vb, zero, ix.capsule_radii, np.full(K, r_h))
+        v_bar = self.boundary.v_bar(d)
         margin = v - v_bar
         over_force = float(peak_forces.max()) > self.region.F_c
         violated = bool(np.any(margin < -self.v_tol) or over_force)
         return {
-            "distances": sd.d,
+            "distances": d,
             "approach_velocity": v,
             "v_bar": v_bar,
             "safety_margin": float(margin.min()),
