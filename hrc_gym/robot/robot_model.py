@@ -153,7 +153,7 @@ class RobotModel:
         # The kinematic chain for the compiled joint placements (arm_kernel docstring).
         self._parent, self._R0, self._t0, self._axis = _chain(self.model, self.n)
         self.damping.flags.writeable = False
-        self._last_key: bytes | None = None  # memo of the last compute() (a pure function)
+        self._last_key: tuple | None = None  # memo of the last compute() (a pure function)
         # Payload: a point mass at the TCP added to the TCP's body (the held block).
         self._tcp_joint = int(self.model.frames[self._ee_fid].parentJoint)
         self._tcp_local = pin.SE3(np.eye(3), np.array(self.model.frames[self._ee_fid].placement.translation))
