@@ -24,6 +24,9 @@ class Rows:
     """``A τ + a >= 0`` (``equality=False``) or ``= 0``, one label per row.
 
     ``info`` maps names (e.g. ``"h"``, ``"d"``, ``"v"``, ``"v_bar"``) to per-row arrays.
+    ``A`` and ``a`` are converted to float64 arrays and shape-checked on construction
+    (``ValueError``); :class:`ZeroingBarrier` builds its rows without that, from its own
+    float64 arrays.
     """
 
     A: np.ndarray
@@ -31,6 +34,16 @@ class Rows:
     labels: tuple[str, ...]
     equality: bool = False
     info: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        a = np.asarray(self.a, dtype=np.float64).reshape(-1)
+        A = np.asarray(self.A, dtype=np.float64)
+        if A.ndim != 2 or A.shape[0] != a.shape[0]:
+            raise ValueError(f"Rows: A must be (m, n) with m = len(a) = {a.shape[0]}, got shape {A.shape}")
+        if len(self.labels) != a.shape[0]:
+            raise ValueError(f"Rows: {a.shape[0]} rows but {len(self.labels)} labels")
+        object.__setattr__(self, "A", A)
+        object.__setattr__(self, "a", a)
 
     @property
     def m(self) -> int:

@@ -172,11 +172,8 @@ class SafetyFilter(gym.Wrapper):
         rows = self.safety_rows(ctx)
         t2 = time.perf_counter()
         mode, P, q, A_eq, b_eq = self._objective(tau_nom, ctx)
-        # Eq. (30): G = -A_s, h = a_s (rows A_s τ + a_s >= 0). The built-in sets return float64
-        # arrays of the right shapes; anything else goes through QPProblem's checks.
-        fast = type(rows.A) is np.ndarray and type(rows.a) is np.ndarray and rows.A.dtype == rows.a.dtype == np.float64
-        make = QPProblem.trusted if fast else QPProblem
-        prob = make(P, q, -np.asarray(rows.A), rows.a, A_eq, b_eq, self._lb, self._ub)
+        # Eq. (30): G = -A_s, h = a_s (rows A_s τ + a_s >= 0); Rows hold float64 arrays.
+        prob = QPProblem.trusted(P, q, -rows.A, rows.a, A_eq, b_eq, self._lb, self._ub)
         # The nominal torque minimises the objective without the safety rows (exactly, for
         # "task"/"joint"; for "paper" it is the controller's eq. (33) optimum): stage 0 hint.
         res = self.qp.solve(prob, fallback=lambda: self._brake(s), hint=tau_nom)
