@@ -36,6 +36,16 @@ def data_finite(P, q, G, h, A, b, lb, ub) -> bool:
             and _finite(lb) and _finite(ub))
 
 
+@numba.njit(cache=True, inline="always")
+def row_residual(M, r, i, x):
+    """``(M_i x - r_i, 1 + |r_i| + |M_i|·|x|)``: a row's residual and its tolerance scale."""
+    res, scale = -r[i], 1.0 + abs(r[i])
+    for j in range(x.shape[0]):
+        res += M[i, j] * x[j]
+        scale += abs(M[i, j] * x[j])
+    return res, scale
+
+
 @numba.njit(cache=True)
 def verify(P, q, G, h, A, b, lb, ub, x, tol, xc, r_in, slack):
     """Check ``x`` against the box and the rows; fill ``xc = clip(x, lb, ub)``,
@@ -62,20 +72,14 @@ def verify(P, q, G, h, A, b, lb, ub, x, tol, xc, r_in, slack):
     if not data_finite(P, q, G, h, A, b, lb, ub):
         code |= NONFINITE
     for j in range(h.shape[0]):
-        r, scale = -h[j], 1.0 + abs(h[j])
-        for i in range(n):
-            r += G[j, i] * xc[i]
-            scale += abs(G[j, i] * xc[i])
+        r, scale = row_residual(G, h, j, xc)
         r_in[j] = r
         slack[j] = max(r, 0.0)
         if not r <= tol * scale:
             code |= BAD_INEQUALITY
     eq_max = 0.0
     for j in range(b.shape[0]):
-        r, scale = -b[j], 1.0 + abs(b[j])
-        for i in range(n):
-            r += A[j, i] * xc[i]
-            scale += abs(A[j, i] * xc[i])
+        r, scale = row_residual(A, b, j, xc)
         r = abs(r)
         eq_max = max(eq_max, r) if r == r else np.inf
         if not r <= tol * scale:

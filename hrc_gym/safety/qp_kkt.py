@@ -21,7 +21,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .qp_check import DUAL_INFEASIBLE, verify
+from .qp_check import DUAL_INFEASIBLE, row_residual, verify
 
 SINGULAR = 16
 
@@ -59,6 +59,32 @@ def _solve_in_place(K, rhs) -> bool:
             s -= K[c, j] * rhs[j]
         rhs[c] = s / K[c, c]
     return True
+
+
+@numba.njit(cache=True, inline="always")
+def _dual_scale(P, q, x):
+    """Scale of the multipliers' tolerance: ``max(1, |q|_inf, max |P_ij x_j|)``."""
+    scale = 1.0
+    for i in range(q.shape[0]):
+        scale = max(scale, abs(q[i]))
+        for j in range(q.shape[0]):
+            scale = max(scale, abs(P[i, j] * x[j]))
+    return scale
+
+
+@numba.njit(cache=True, inline="always")
+def _indices(mask):
+    """Indices (int64) of the True entries of ``mask``."""
+    count = 0
+    for i in range(mask.shape[0]):
+        count += mask[i]
+    out = np.empty(count, dtype=np.int64)
+    c = 0
+    for i in range(mask.shape[0]):
+        if mask[i]:
+            out[c] = i
+            c += 1
+    return out
 
 
 @numba.njit(cache=True)
@@ -118,11 +144,7 @@ def certify(P, q, G, h, A, b, lb, ub, rows, box, tol, x, xc, r_in, slack):
     for i in range(n):
         if not np.isfinite(x[i]):
             return SINGULAR, np.inf
-    scale = 1.0
-    for i in range(n):
-        scale = max(scale, abs(q[i]))
-        for j in range(n):
-            scale = max(scale, abs(P[i, j] * x[j]))
+    scale = _dual_scale(P, q, x)
     code, eq = verify(P, q, G, h, A, b, lb, ub, x, tol, xc, r_in, slack)
     for i in range(k):
         if not mult[i] >= -tol * scale:
@@ -136,21 +158,10 @@ def active_set(G, h, x, lb, ub, tol):
     |G_i|·|x|)``: ``(rows, box)`` for :func:`certify` at the next, similar problem."""
     m, n = h.shape[0], x.shape[0]
     mask = np.zeros(m, dtype=np.bool_)
-    count = 0
     for i in range(m):
-        r, scale = -h[i], 1.0 + abs(h[i])
-        for j in range(n):
-            r += G[i, j] * x[j]
-            scale += abs(G[i, j] * x[j])
-        if r >= -tol * scale:
-            mask[i] = True
-            count += 1
-    rows = np.empty(count, dtype=np.int64)
-    c = 0
-    for i in range(m):
-        if mask[i]:
-            rows[c] = i
-            c += 1
+        r, scale = row_residual(G, h, i, x)
+        mask[i] = r >= -tol * scale
+    rows = _indices(mask)
     box = np.zeros(n, dtype=np.int8)
     for j in range(n):
         t = tol * (1.0 + max(abs(lb[j]), abs(ub[j])))
@@ -172,11 +183,7 @@ def corrected_guess(P, q, G, h, A, b, lb, ub, rows, box, tol):
     mult = np.empty(k + n)
     if kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult) < 0:
         return rows, box, False
-    scale = 1.0
-    for i in range(n):
-        scale = max(scale, abs(q[i]))
-        for j in range(n):
-            scale = max(scale, abs(P[i, j] * x[j]))
+    scale = _dual_scale(P, q, x)
     member = np.zeros(m, dtype=np.bool_)
     changed = False
     for i in range(k):
@@ -193,10 +200,7 @@ def corrected_guess(P, q, G, h, A, b, lb, ub, rows, box, tol):
     for i in range(m):
         if member[i]:
             continue
-        r, sc = -h[i], 1.0 + abs(h[i])
-        for j in range(n):
-            r += G[i, j] * x[j]
-            sc += abs(G[i, j] * x[j])
+        r, sc = row_residual(G, h, i, x)
         guessed = False
         for g in range(k):
             guessed |= rows[g] == i
@@ -210,13 +214,4 @@ def corrected_guess(P, q, G, h, A, b, lb, ub, rows, box, tol):
                 new_box[j], changed = 1, True
             elif x[j] < lb[j] - t:
                 new_box[j], changed = -1, True
-    count = 0
-    for i in range(m):
-        count += member[i]
-    out = np.empty(count, dtype=np.int64)
-    c = 0
-    for i in range(m):
-        if member[i]:
-            out[c] = i
-            c += 1
-    return out, new_box, changed
+    return _indices(member), new_box, changed
