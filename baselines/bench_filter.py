@@ -1,6 +1,6 @@
 """Benchmark: the filtered step (the hot path), per component and per QP solver.
 
-    python baselines/bench_filter.py [--episodes 2] [--steps 300] [--cpu -1|N] [--dump-qps]
+    python baselines/bench_filter.py [--episodes 3] [--steps 300] [--runs 3] [--cpu -1|N] [--dump-qps]
 
 Scenario: Track-v0 with the EE sweeping 0.5 m in 1 s through a stopped hand, then a hand
 approaching the wrist (rows active on ~40% of the steps), the unified task controller as
@@ -11,13 +11,19 @@ nominal, the TV-ZCBF filter with the paper objective (eq. 30).
   solve = eq. 30 incl. verification), filter-only steps/s (1 / mean filter time), the
   filtered loop's steps/s next to the bare env (same torques, no filter) and the share of
   steps that called the QP backend (the rest are certified by stage 0 of the QP layer).
+* **Repeated runs** of the default solver (``--runs``, default 3) on the same states:
+  p99 per run and the p99 of each step's minimum over the runs (what the filter itself
+  reproduces; an interruption rarely hits the same step twice).
+* **Machine**: interruptions a spin loop sees on the pinned CPU (rate, length), and the
+  probability that they hit a window as long as the filter's p50.
 * **Reference workload**: a fixed computation whose p50 is the default filter's, timed in
   the same loop after each env step. Its p99/p50 is what the machine (VM jitter, caches
   evicted by the simulator) does to a workload that never changes; read the filter's p99
   against it.
 * **Filter alone on recorded states** (``SafetyFilter.filter_torque``, no env in the timed
   loop, nothing shared): objective ``paper`` (the recorded controller steps) and ``task``
-  (an arbitrary nominal torque, e.g. an RL policy).
+  (an arbitrary nominal torque, e.g. an RL policy); p99 per pass and of each state's
+  minimum over the passes.
 
 The process is pinned to one CPU (``--cpu``, default the last allowed one; ``-1`` = no
 pinning): the target is "on one core", and on a 2-vCPU VM the first core also takes the
@@ -39,7 +45,8 @@ import hrc_gym  # noqa: F401
 from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
 from hrc_gym.control.unified import UnifiedTaskController
 from hrc_gym.envs.track import HOME_EE
-from hrc_gym.safety.qp import DEFAULT_SOLVER, SOLVERS, save_samples
+from hrc_gym.safety.qp import DEFAULT_SOLVER, SOLVERS
+from hrc_gym.safety.qp_samples import save_samples
 
 RESULTS = Path(__file__).parent / "results"
 PARTS = ("filter_time_model", "filter_time_rows", "filter_time_solve", "filter_time")
@@ -68,7 +75,7 @@ def percentiles(times) -> dict:
 
 def in_loop(filter_name, solver, n_episodes, steps, problems=None):
     rec = {k: [] for k in PARTS}
-    stages, by_stage, n, wall = {}, {}, 0, 0.0
+    stages, by_stage, n, wall, taus = {}, {}, 0, 0.0, []
     _warm_up(filter_name, solver)
     for env, ctrl, seed in episodes(n_episodes, filter_name, solver):
         _, info = env.reset(seed=seed)
@@ -77,6 +84,7 @@ def in_loop(filter_name, solver, n_episodes, steps, problems=None):
             _, _, _, _, info = env.step(ctrl(info))
             for k in rec:
                 rec[k].append(info[k])
+            taus.append(info["tau"])
             stages[info["filter_stage"]] = stages.get(info["filter_stage"], 0) + 1
             by_stage.setdefault(info["filter_stage"], []).append(info["filter_time"])
             if problems is not None and info["filter_active"]:
@@ -90,7 +98,42 @@ def in_loop(filter_name, solver, n_episodes, steps, problems=None):
     out["stages"] = stages
     out["filter_time_by_stage"] = {k: percentiles(v) for k, v in by_stage.items()}
     out["backend_share"] = sum(v for k, v in stages.items() if k in ("solver", "relaxed", "fallback")) / n
+    out["_per_step"] = (np.asarray(rec["filter_time"]), np.asarray(taus))  # for repeated(); not saved
     return out
+
+
+def repeated(first, filter_name, solver, n_episodes, steps, runs):
+    """The in-loop scenario ``runs`` times in all (``first`` is run 1). The runs see the same
+    states (checked: identical torques), so each step's minimum over the runs is its
+    reproducible cost: an interruption of the machine rarely hits the same step twice.
+    Returns the p99 of every run and the p99 over steps of the per-step minimum."""
+    times, taus = [first["_per_step"][0]], first["_per_step"][1]
+    for _ in range(runs - 1):
+        t, u = in_loop(filter_name, solver, n_episodes, steps)["_per_step"]
+        if not np.array_equal(u, taus):
+            raise RuntimeError("repeated in-loop runs saw different states: not deterministic")
+        times.append(t)
+    t = np.asarray(times) * 1e6
+    return {"runs": runs, "p99_per_run_us": [float(np.percentile(r, 99)) for r in t],
+            "p50_per_run_us": [float(np.percentile(r, 50)) for r in t],
+            "per_step_min": percentiles(t.min(axis=0) * 1e-6)}
+
+
+def interruptions(seconds=1.0, threshold_us=3.0):
+    """What the pinned CPU does to any workload: a spin loop reading the clock for
+    ``seconds``; every gap above ``threshold_us`` is time the process did not run (timer
+    ticks, hypervisor exits, other tasks). Rate (1/s) and gap size percentiles (µs)."""
+    clock, gaps = time.perf_counter_ns, []
+    end = clock() + int(seconds * 1e9)
+    last = clock()
+    while last < end:
+        now = clock()
+        if now - last > threshold_us * 1e3:
+            gaps.append(now - last)
+        last = now
+    g = np.asarray(gaps, dtype=float) / 1e3 if gaps else np.zeros(1)
+    return {"threshold_us": threshold_us, "per_s": len(gaps) / seconds,
+            **{f"gap_p{q}_us": float(np.percentile(g, q)) for q in (50, 90, 99)}, "gap_max_us": float(g.max())}
 
 
 def _warm_up(filter_name, solver, steps=50):
@@ -160,7 +203,7 @@ def replay(records, solver, objective, repeats=3):
     filt = _filter(gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf",
                             filter_kwargs={"solver": solver, "objective": objective, "controller": stub}))
     times = {k: [] for k in PARTS}
-    p99 = []
+    p99, passes = [], []
     for i in range(repeats + 1):  # pass 0 warms up (first calls) and is not counted
         filt.reset(seed=0)
         run = []
@@ -169,12 +212,14 @@ def replay(records, solver, objective, repeats=3):
             filt.robot.forget()  # nothing shared: the model is evaluated by the filter
             run.append(filt.filter_torque(tau, info))
         if i:
-            p99.append(float(np.percentile([f["filter_time"] for f in run], 99) * 1e6))
+            passes.append([f["filter_time"] for f in run])
+            p99.append(float(np.percentile(passes[-1], 99) * 1e6))
             for k in times:
                 times[k].extend(f[k] for f in run)
     out = {k: percentiles(v) for k, v in times.items()}
     out["filter_only_steps_per_s"] = float(1.0 / np.mean(times["filter_time"]))
     out["p99_per_pass_us"] = p99
+    out["per_state_min"] = percentiles(np.min(passes, axis=0))  # each state's minimum over the passes
     return out
 
 
@@ -223,15 +268,24 @@ def report(res) -> str:
     lines += ["", f"Default ({DEFAULT_SOLVER}) by QP stage (``info['filter_stage']``): " + "; ".join(
         f"{k} {d['stages'][k]} steps, {v['p50_us']:.0f}/{v['p90_us']:.0f}/{v['p99_us']:.0f} µs"
         for k, v in d["filter_time_by_stage"].items())]
+    rp, mc = res["repeated"], res["machine"]
+    lines += ["", f"Default, {rp['runs']} in-loop runs on the same states: filter p99 per run "
+              + ", ".join(f"{v:.0f}" for v in rp["p99_per_run_us"]) + " µs; per-step minimum over the runs "
+              f"p50/p90/p99 {rp['per_step_min']['p50_us']:.0f}/{rp['per_step_min']['p90_us']:.0f}/{rp['per_step_min']['p99_us']:.0f} µs",
+              "", f"Machine (spin loop on the pinned CPU, 1 s): {mc['per_s']:.0f} interruptions/s longer than "
+              f"{mc['threshold_us']:.0f} µs, their length p50/p90/p99/max {mc['gap_p50_us']:.0f}/{mc['gap_p90_us']:.0f}/"
+              f"{mc['gap_p99_us']:.0f}/{mc['gap_max_us']:.0f} µs: a window as long as the default filter's p50 is hit "
+              f"{100 * (1 - np.exp(-mc['per_s'] * d['filter_time']['p50_us'] * 1e-6)):.1f}% of the time"]
     ref = res["reference_workload"]
     lines += ["", f"Reference workload (fixed computation, p50 = the default filter's, timed after each env step): "
               f"p50/p90/p99 {ref['p50_us']:.0f}/{ref['p90_us']:.0f}/{ref['p99_us']:.0f} µs, p99/p50 {ref['p99_us'] / ref['p50_us']:.2f} "
               f"(default filter: {res['default_p99_over_p50']:.2f})", "",
               "Filter alone on recorded states (no env in the timed loop, nothing shared):", "",
-              "| solver, objective | model p50/p99 µs | rows p50/p99 | solve p50/p99 | filter p50/p90/p99 (pooled) | filter steps/s | p99 per pass |",
-              "|---|---|---|---|---|---|---|"]
+              "| solver, objective | model p50/p99 µs | rows p50/p99 | solve p50/p99 | filter p50/p90/p99 (pooled) | filter steps/s | p99 per pass | per-state min p50/p99 |",
+              "|---|---|---|---|---|---|---|---|"]
     for name, r in res["replay"].items():
-        lines.append(_row(name, r) + " " + ", ".join(f"{v:.0f}" for v in r["p99_per_pass_us"]) + " |")
+        mn = r["per_state_min"]
+        lines.append(_row(name, r) + " " + ", ".join(f"{v:.0f}" for v in r["p99_per_pass_us"]) + f" | {mn['p50_us']:.0f}/{mn['p99_us']:.0f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -240,6 +294,7 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=3)
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--cpu", type=int, default=None, help="CPU to pin to (default: the last allowed; -1: none)")
+    ap.add_argument("--runs", type=int, default=3, help="in-loop runs of the default solver (per-step minimum)")
     ap.add_argument("--dump-qps", action="store_true")
     args = ap.parse_args()
     res = {"cpu": pin_cpu(args.cpu), "solvers": {}}
@@ -248,6 +303,10 @@ def main() -> None:
     for solver in order:
         res["solvers"][solver] = in_loop("tvzcbf", solver, args.episodes, args.steps, problems if solver == DEFAULT_SOLVER else None)
     res["no_filter"] = in_loop("none", None, args.episodes, args.steps)
+    res["repeated"] = repeated(res["solvers"][DEFAULT_SOLVER], "tvzcbf", DEFAULT_SOLVER, args.episodes, args.steps, args.runs)
+    for r in (*res["solvers"].values(), res["no_filter"]):
+        r.pop("_per_step")
+    res["machine"] = interruptions()
     default = res["solvers"][DEFAULT_SOLVER]["filter_time"]
     res["bare_env_steps_per_s"] = bare(args.episodes, args.steps)[0]
     res["reference_workload"] = percentiles(reference_workload(default["p50_us"] * 1e-6, args.episodes, args.steps))

@@ -37,12 +37,15 @@ are non-negative — then it is *the* optimum. In order:
 a. the active set of the last solution (``QPSolver`` remembers it; ``reset()`` forgets);
 b. the caller's ``hint`` (a filter's nominal torque: the minimiser without the safety rows),
    returned unchanged if it satisfies every row and the box; without a hint, the empty set;
-c. the remembered set, then the empty one, each corrected once from its own KKT point
-   (negative multipliers dropped, violated rows and bounds added); at most these two.
+c. the remembered set, then the empty one, each corrected up to ``CORRECTIONS`` (4) times
+   (:func:`~hrc_gym.safety.qp_kkt.search`: negative multipliers dropped, violated rows and
+   bounds added, the new set certified again), in one compiled call per set.
 
-(b) goes first after a step that (b) won. On the Track benchmark (1 800 filter steps, 40%
-with active rows) 0.7% of the steps reach the solver; the rest match DAQP to 1e-13.
-A guess that fails its certificate costs one compiled call and is never returned.
+(b) goes first after a step that (b) won. The set that won is remembered for (a).
+A guess that fails its certificate is never returned; every accepted one matches DAQP to
+~1e-13 (the optimum is unique on the filter's QPs). On the Track benchmark (1 800 filter
+steps, 40% with active rows) one correction reached the solver on 0.7% of the steps and
+four corrections on MEASURE.
 
 Regularisation: the solvers in ``qp_qpsolvers.NEEDS_PD`` (quadprog, cvxopt, ecos) factorise
 ``P`` and need strict convexity. They get ``P + regularization·I`` plus the exact
@@ -68,7 +71,7 @@ from hrc_gym.errors import UnknownNameError
 
 from .qp_check import NONFINITE, Checked, accepted, bad_rows, check, data_finite, why
 from .qp_clarabel import ClarabelBackend
-from .qp_kkt import SINGULAR, active_set, certify, corrected_guess
+from .qp_kkt import SINGULAR, active_set, search
 from .qp_qpsolvers import QPSOLVERS_NAMES, QpsolversBackend
 
 try:
@@ -79,8 +82,7 @@ except ImportError:  # daqp is optional (the "solvers" extra)
     _DIRECT = ("clarabel",)
 
 __all__ = [
-    "DEFAULT_SOLVER", "SOLVERS", "STAGES", "QPProblem", "QPResult", "QPSolver",
-    "load_samples", "resolve_solver", "save_samples",
+    "DEFAULT_SOLVER", "SOLVERS", "STAGES", "QPProblem", "QPResult", "QPSolver", "resolve_solver",
 ]
 
 SOLVERS: tuple[str, ...] = _DIRECT + tuple(f"qpsolvers:{s}" for s in QPSOLVERS_NAMES)
@@ -91,6 +93,7 @@ DEFAULT_SOLVER: str = next(s for s in _PREFERENCE if s in SOLVERS)
 # QPResult.stage: stage 0 (the hint or the KKT point with no active row; the remembered
 # active set; its one correction), 1 (the backend), 2, 3 (module docstring).
 STAGES = ("hint", "kkt", "warm", "corrected", "solver", "relaxed", "fallback")
+CORRECTIONS = 4  # stage 0c: corrections per guess (qp_kkt.search); measured in the module docstring
 
 
 def resolve_solver(name: str) -> str:
@@ -177,6 +180,7 @@ class QPResult:
 
 
 _ACTIVE_TOL = 1e-9  # a row is in the remembered active set when this close to its bound
+_WARM: set[tuple[str, int]] = set()  # (solver, n) already warmed up in this process
 
 
 def _call(backend, args):
@@ -225,6 +229,25 @@ class QPSolver:
             self._backend = DaqpBackend()
         else:
             self._backend = QpsolversBackend(self.solver.split(":", 1)[1], self.regularization)
+        if (self.solver, self.n) not in _WARM:
+            self.warm_up()
+
+    def warm_up(self) -> None:
+        """Run every path once (stage 0, the backend, the relaxed QP, the fallback) on small
+        problems, then ``reset()``. The first call of each compiled kernel and backend loads
+        it (~15 ms in all, measured); the constructor does this once per solver and size in a
+        process, so that the first constrained step of a run is not the slow one."""
+        n, e0 = self.n, np.eye(self.n)[:1]
+        P, q, lb, ub = np.eye(n), np.zeros(n), np.full(n, -5.0), np.full(n, 5.0)
+        feasible = QPProblem.make(P, q, lb, ub, G=e0, h=np.array([-1.0]))  # x_0 <= -1: active
+        infeasible = QPProblem.make(P, q, lb, ub, G=np.vstack([e0, -e0]), h=np.array([-1.0, -1.0]))  # and x_0 >= 1
+        nan = QPProblem.make(P, np.full(n, np.nan), lb, ub)
+        shortcut = self.shortcut
+        for self.shortcut, pb in ((False, feasible), (True, feasible), (True, infeasible), (True, nan)):
+            self.solve(pb, np.zeros(n), hint=np.zeros(n))
+        self.shortcut = shortcut
+        _WARM.add((self.solver, self.n))
+        self.reset()
 
     def __repr__(self) -> str:
         return f"QPSolver({self.solver!r}, n={self.n}, tol={self.tol})"
@@ -251,12 +274,12 @@ class QPSolver:
         if n != self.n:
             raise ValueError(f"QPSolver(n={self.n}) got a problem with n={n}")
         # 0. guesses (module docstring): the remembered active set and the hint (or the
-        #    equality-constrained minimiser), in the order that won last time. A verified
-        #    candidate also means finite data.
+        #    equality-constrained minimiser), in the order that won last time, then the
+        #    corrections. A verified candidate also means finite data.
         if self.shortcut and self._warm_first and self._guess_fits(pb):
-            chk = self._certified(pb, self._guess)
-            if chk is not None and chk.verified:
-                return self._result(chk, "optimal", t0, "", "warm")
+            res = self._searched(pb, self._guess, t0, 0)  # no correction yet: the hint may be exact
+            if res is not None:
+                return res
         chk = self._first_guess(pb, hint) if self.shortcut else None
         first = "hint" if hint is not None else "kkt"
         if accepted(chk, hint):
@@ -269,24 +292,11 @@ class QPSolver:
             chk = self._first_guess(pb, hint) if self.shortcut else None
             if accepted(chk, hint):
                 return self._result(chk, "optimal", t0, "", first)
-        if self.shortcut and not self._warm_first and self._guess_fits(pb):
-            chk = self._certified(pb, self._guess)  # rows active again: the same set as last time?
-            if chk is not None and chk.verified:
-                self._warm_first = True
-                return self._result(chk, "optimal", t0, "", "warm")
-        # the remembered set and the empty one, each corrected once by its own KKT point
-        bases = ((self._guess, self._no_guess) if self._guess_fits(pb) else (self._no_guess,)) if self.shortcut else ()
-        tried = []
-        for base in bases:
-            rows, box, changed = corrected_guess(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, base[0], base[1], tol)
-            key = (rows.tobytes(), box.tobytes())
-            if not changed or key in tried or not 0 < rows.size + np.count_nonzero(box) <= n - pb.p:
-                continue
-            tried.append(key)
-            chk = self._certified(pb, (rows, box))
-            if chk is not None and chk.verified:
-                self._guess, self._warm_first = (rows, box), True
-                return self._result(chk, "optimal", t0, "", "corrected")
+        if self.shortcut:  # rows active again: the same set as last time? And the corrections.
+            for base in ((self._guess,) if self._guess_fits(pb) else ()) + (self._no_guess,):
+                res = self._searched(pb, base, t0, CORRECTIONS)
+                if res is not None:
+                    return res
         # 1. hard QP
         x, msg = _call(self._backend, (pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub))
         chk = check(pb, x, n, tol)
@@ -316,16 +326,31 @@ class QPSolver:
 
     def _first_guess(self, pb: QPProblem, hint) -> Checked | None:
         """Stage-0 candidate: the hint, else the KKT point with no active inequality."""
-        return check(pb, hint, pb.n, self.tol) if hint is not None else self._certified(pb, self._no_guess)
+        return check(pb, hint, pb.n, self.tol) if hint is not None else self._certified(pb, self._no_guess)[0]
 
-    def _certified(self, pb: QPProblem, guess) -> Checked | None:
-        """The KKT point of an active-set guess with its certificate (``qp_kkt.certify``)."""
+    def _certified(self, pb: QPProblem, guess, corrections: int = 0):
+        """``(Checked | None, (rows, box), corrections used)``: :func:`qp_kkt.search` from an
+        active-set guess (the KKT point of the last set it tried, with its certificate)."""
         n, m = pb.n, pb.m
         x, xc, r_in, slack = np.empty(n), np.empty(n), np.empty(m), np.empty(m)
-        code, eq = certify(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, guess[0], guess[1], self.tol, x, xc, r_in, slack)
+        rows, box = np.empty(m, dtype=np.int64), np.empty(n, dtype=np.int8)
+        code, eq, used = search(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, guess[0], guess[1],
+                                self.tol, corrections, x, xc, r_in, slack, rows, box)
+        tried = (rows[rows >= 0], box) if used else guess
         if code < 0 or code & SINGULAR:
+            return None, tried, used
+        return Checked(xc, r_in, slack, eq if math.isfinite(eq) else math.inf, code), tried, used
+
+    def _searched(self, pb: QPProblem, guess, t0: float, corrections: int) -> QPResult | None:
+        """Stage 0 from a guess with up to ``corrections``: the result if certified (and its
+        set remembered, tried first next time), else None."""
+        chk, (rows, box), used = self._certified(pb, guess, corrections)
+        if chk is None or not chk.verified:
             return None
-        return Checked(xc, r_in, slack, eq if math.isfinite(eq) else math.inf, code)
+        k = rows.size + int(np.count_nonzero(box))
+        stage = "corrected" if used else ("warm" if guess is self._guess else "kkt")
+        self._guess, self._warm_first = ((rows, box), True) if k else (None, False)
+        return self._result(chk, "optimal", t0, "", stage)
 
     def _remember(self, pb: QPProblem, x: np.ndarray) -> None:
         """Keep the active set of a verified backend solution for stage 0, unless it is empty
@@ -368,32 +393,3 @@ class QPSolver:
         r_in[~np.isfinite(r_in)] = np.inf  # cannot be evaluated: report as violated
         return QPResult(x, "fallback", np.maximum(r_in, 0.0), eq, r_in, time.perf_counter() - t0,
                         self.solver, f"fallback torque returned: {reason}", "fallback")
-
-
-def save_samples(path, problems: list[QPProblem]) -> None:
-    """Dump QPs to ``.npz`` (format in ``baselines/bench_solvers.py``): P (N,n,n), q (N,n),
-    G (N,M,n), h (N,M), A (N,Pm,n), b (N,Pm), lb, ub (N,n), m (N,), p (N,) with
-    M = max m, Pm = max p; rows beyond m[i] / p[i] are zero padding."""
-    N, n = len(problems), problems[0].n
-    M, Pm = max(pb.m for pb in problems), max(pb.p for pb in problems)
-    out = {"P": np.zeros((N, n, n)), "q": np.zeros((N, n)), "G": np.zeros((N, M, n)),
-           "h": np.zeros((N, M)), "A": np.zeros((N, Pm, n)), "b": np.zeros((N, Pm)),
-           "lb": np.zeros((N, n)), "ub": np.zeros((N, n)),
-           "m": np.array([pb.m for pb in problems]), "p": np.array([pb.p for pb in problems])}
-    for i, pb in enumerate(problems):
-        for k in ("P", "q", "lb", "ub"):
-            out[k][i] = getattr(pb, k)
-        out["G"][i, : pb.m], out["h"][i, : pb.m] = pb.G, pb.h
-        out["A"][i, : pb.p], out["b"][i, : pb.p] = pb.A, pb.b
-    np.savez_compressed(path, **out)
-
-
-def load_samples(path) -> list[QPProblem]:
-    """Inverse of :func:`save_samples` (``m`` / ``p`` optional: all rows used)."""
-    d = np.load(path)
-    N, M, Pm = d["q"].shape[0], d["G"].shape[1], d["A"].shape[1]
-    ms = d["m"] if "m" in d else np.full(N, M)
-    ps = d["p"] if "p" in d else np.full(N, Pm)
-    return [QPProblem(d["P"][i], d["q"][i], d["G"][i, : ms[i]], d["h"][i, : ms[i]],
-                      d["A"][i, : ps[i]], d["b"][i, : ps[i]], d["lb"][i], d["ub"][i])
-            for i in range(N)]

@@ -14,16 +14,21 @@ checked by :func:`~hrc_gym.safety.qp_check.verify`) and the multipliers of the g
 inequalities are non-negative (dual feasibility, up to a tolerance scaled by the data).
 An empty guess is the equality-constrained minimiser (the filter's "no active row" step);
 the previous step's active set is the usual guess while a row stays active. A wrong guess
-is detected, never returned: the solver then runs.
+is detected, never returned. :func:`search` corrects a failed guess a bounded number of
+times (drop the rows with negative multipliers, add the violated ones: one step of the
+primal-dual active-set iteration), each correction certified the same way; it has no
+convergence guarantee (it may cycle or stop), so whatever it does not certify goes to the
+solver.
 """
 from __future__ import annotations
 
 import numba
 import numpy as np
 
-from .qp_check import DUAL_INFEASIBLE, row_residual, verify
+from .qp_check import BAD_EQUALITY, BAD_INEQUALITY, DUAL_INFEASIBLE, NONFINITE, row_residual, verify
 
 SINGULAR = 16
+_NOT_OPTIMAL = BAD_INEQUALITY | BAD_EQUALITY | NONFINITE | DUAL_INFEASIBLE
 
 
 @numba.njit(cache=True)
@@ -70,6 +75,14 @@ def _dual_scale(P, q, x):
         for j in range(q.shape[0]):
             scale = max(scale, abs(P[i, j] * x[j]))
     return scale
+
+
+@numba.njit(cache=True, inline="always")
+def _finite_vector(x) -> bool:
+    for i in range(x.shape[0]):
+        if not np.isfinite(x[i]):
+            return False
+    return True
 
 
 @numba.njit(cache=True, inline="always")
@@ -132,23 +145,46 @@ def kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult):
 
 
 @numba.njit(cache=True)
-def certify(P, q, G, h, A, b, lb, ub, rows, box, tol, x, xc, r_in, slack):
-    """:func:`kkt_point` on the guess, then primal (``verify``) and dual feasibility.
-    Returns ``(code, max |A x - b|)`` with ``code`` as in ``verify`` (0: ``x`` is the
-    optimum), or with ``SINGULAR`` / ``DUAL_INFEASIBLE`` set."""
+def search(P, q, G, h, A, b, lb, ub, rows, box, tol, corrections, x, xc, r_in, slack, rows_out, box_out):
+    """Certify an active-set guess; while it fails and ``corrections`` remain, replace it by
+    its correction (:func:`_correct`) and certify that: at most ``corrections + 1`` KKT
+    solves, no other loop. Each certificate is :func:`kkt_point`, primal feasibility
+    (``verify``, which fills ``xc``, ``r_in``, ``slack``) and dual feasibility (multipliers
+    ``>= -tol·scale``, ``scale`` of :func:`_dual_scale`).
+
+    Returns ``(code, max |A x - b|, used)``: ``code`` as in ``verify`` (0: ``xc`` is the
+    optimum), or with ``SINGULAR`` / ``DUAL_INFEASIBLE`` set, for the last guess tried,
+    reached after ``used`` corrections and written to ``rows_out[:len]``, ``box_out`` when
+    ``used > 0`` (``len = (rows_out >= 0).sum()``, the rest is -1). It stops early when a
+    correction changes nothing or the data are not finite."""
     n = q.shape[0]
-    mult = np.empty(rows.shape[0] + n)
-    k = kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult)
-    if k < 0:
-        return SINGULAR, np.inf
-    for i in range(n):
-        if not np.isfinite(x[i]):
-            return SINGULAR, np.inf
-    scale = _dual_scale(P, q, x)
-    code, eq = verify(P, q, G, h, A, b, lb, ub, x, tol, xc, r_in, slack)
-    for i in range(k):
-        if not mult[i] >= -tol * scale:
-            code |= DUAL_INFEASIBLE
+    mult = np.empty(h.shape[0] + n)
+    for used in range(corrections + 1):
+        if used:
+            rows_out[:] = -1
+            rows_out[: rows.shape[0]] = rows
+            box_out[:] = box
+        k = kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult)
+        if k < 0 or not _finite_vector(x):
+            return SINGULAR, np.inf, used
+        scale = _dual_scale(P, q, x)
+        code, eq = verify(P, q, G, h, A, b, lb, ub, x, tol, xc, r_in, slack)
+        for i in range(k):
+            if not mult[i] >= -tol * scale:
+                code |= DUAL_INFEASIBLE
+        done = code >= 0 and (not code & _NOT_OPTIMAL or code & NONFINITE)  # optimum, or hopeless
+        if done or used == corrections:
+            return code, eq, used
+        rows, box, changed = _correct(G, h, lb, ub, rows, box, x, mult, scale, tol)
+        if not changed:
+            return code, eq, used
+    return SINGULAR, np.inf, corrections  # not reached
+
+
+@numba.njit(cache=True)
+def certify(P, q, G, h, A, b, lb, ub, rows, box, tol, x, xc, r_in, slack):
+    """:func:`search` without corrections: ``(code, max |A x - b|)`` of the guess itself."""
+    code, eq, _ = search(P, q, G, h, A, b, lb, ub, rows, box, tol, 0, x, xc, r_in, slack, rows, box)
     return code, eq
 
 
@@ -173,20 +209,17 @@ def active_set(G, h, x, lb, ub, tol):
 
 
 @numba.njit(cache=True)
-def corrected_guess(P, q, G, h, A, b, lb, ub, rows, box, tol):
-    """One correction of an active-set guess from its own KKT point: drop the guessed rows and
-    bounds whose multipliers are negative, add the rows and bounds the point violates.
-    Returns ``(rows', box', changed)``; the result is only a new guess for :func:`certify`
-    (``QPSolver`` tries it once, never iterates: anything uncertified goes to the solver)."""
-    n, m, k = q.shape[0], h.shape[0], rows.shape[0]
-    x = np.empty(n)
-    mult = np.empty(k + n)
-    if kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult) < 0:
-        return rows, box, False
-    scale = _dual_scale(P, q, x)
+def _correct(G, h, lb, ub, rows, box, x, mult, scale, tol):
+    """One correction of an active-set guess from its KKT point ``x`` and multipliers
+    ``mult`` (:func:`kkt_point`): drop the guessed rows and bounds whose multipliers are
+    below ``-tol·scale``, add the rows and bounds ``x`` violates. Returns
+    ``(rows', box', changed)``: only a new guess, for the next certificate."""
+    n, m, k = x.shape[0], h.shape[0], rows.shape[0]
     member = np.zeros(m, dtype=np.bool_)
+    guessed = np.zeros(m, dtype=np.bool_)
     changed = False
     for i in range(k):
+        guessed[rows[i]] = True
         member[rows[i]] = mult[i] >= -tol * scale
         changed |= not member[rows[i]]
     new_box = box.copy()
@@ -198,13 +231,10 @@ def corrected_guess(P, q, G, h, A, b, lb, ub, rows, box, tol):
                 changed = True
             c += 1
     for i in range(m):
-        if member[i]:
+        if guessed[i]:
             continue
         r, sc = row_residual(G, h, i, x)
-        guessed = False
-        for g in range(k):
-            guessed |= rows[g] == i
-        if r > tol * sc and not guessed:
+        if r > tol * sc:
             member[i] = True
             changed = True
     for j in range(n):
@@ -215,3 +245,15 @@ def corrected_guess(P, q, G, h, A, b, lb, ub, rows, box, tol):
             elif x[j] < lb[j] - t:
                 new_box[j], changed = -1, True
     return _indices(member), new_box, changed
+
+
+@numba.njit(cache=True)
+def corrected_guess(P, q, G, h, A, b, lb, ub, rows, box, tol):
+    """:func:`_correct` of a guess from its own KKT point: ``(rows', box', changed)``
+    (``changed`` False if the KKT system is singular)."""
+    n = q.shape[0]
+    x = np.empty(n)
+    mult = np.empty(rows.shape[0] + n)
+    if kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult) < 0:
+        return rows, box, False
+    return _correct(G, h, lb, ub, rows, box, x, mult, _dual_scale(P, q, x), tol)

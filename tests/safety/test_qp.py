@@ -12,9 +12,7 @@ from hrc_gym.safety.qp import (
     SOLVERS,
     QPProblem,
     QPSolver,
-    load_samples,
     resolve_solver,
-    save_samples,
 )
 
 N = 6
@@ -281,16 +279,6 @@ def test_regularization_does_not_change_unique_solution(name):
         np.testing.assert_allclose(r.x, x, atol=AGREE, err_msg=f"{name} reg={reg}")
         xs.append(r.x)
     np.testing.assert_allclose(xs[0], xs[1], atol=AGREE)
-
-
-def test_save_load_samples_roundtrip(tmp_path):
-    path = tmp_path / "qp_samples.npz"
-    save_samples(path, PROBLEMS)
-    back = load_samples(path)
-    assert len(back) == len(PROBLEMS)
-    for a, b in zip(PROBLEMS, back):
-        for f in FIELDS:
-            np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
 
 
 def test_stage0_shortcut_matches_the_backend_and_skips_it():

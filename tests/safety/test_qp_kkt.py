@@ -6,7 +6,7 @@ import pytest
 
 from hrc_gym.safety.qp import QPProblem, QPSolver
 from hrc_gym.safety.qp_check import BAD_INEQUALITY, BOX_FAILED, DUAL_INFEASIBLE
-from hrc_gym.safety.qp_kkt import SINGULAR, active_set, certify
+from hrc_gym.safety.qp_kkt import SINGULAR, active_set, certify, search
 from tests.safety.test_qp import N, PROBLEMS, random_problem, reference
 
 VERIFIED_BAD = BAD_INEQUALITY | DUAL_INFEASIBLE | SINGULAR
@@ -118,3 +118,58 @@ def test_one_correction_adds_violated_and_drops_negative_multiplier_rows():
         code, x = _certify(pb, rows, box)
         assert code == 0
         np.testing.assert_allclose(x, np.minimum(c, h), atol=1e-12)
+
+
+def _search(pb, rows, box, corrections, tol=1e-6):
+    x, xc, r_in, slack = np.empty(N), np.empty(N), np.empty(pb.m), np.empty(pb.m)
+    rows_out, box_out = np.empty(pb.m, dtype=np.int64), np.empty(N, dtype=np.int8)
+    code, _, used = search(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, np.asarray(rows, dtype=np.int64),
+                           np.asarray(box, dtype=np.int8), tol, corrections, x, xc, r_in, slack, rows_out, box_out)
+    return code, xc, used, rows_out[rows_out >= 0], box_out
+
+
+def test_search_certifies_more_with_more_corrections_and_never_a_wrong_point():
+    """From the empty guess on moving and random QPs: every certified point is DAQP's optimum;
+    the corrections used never exceed the budget; four corrections certify at least as many
+    problems as one, and strictly more on this set (a set needing several steps exists)."""
+    problems = list(PROBLEMS) + list(_moving_problems(np.random.default_rng(4), steps=40))
+    exact = QPSolver("daqp", shortcut=False)
+    certified = {1: 0, 4: 0}
+    for pb in problems:
+        r = exact.solve(pb, np.zeros(N))
+        if r.status != "optimal":
+            continue
+        ref = r.x
+        for budget in certified:
+            code, xc, used, rows, box = _search(pb, [], np.zeros(N), budget)
+            assert used <= budget
+            if code >= 0 and not code & (VERIFIED_BAD | 2):
+                certified[budget] += 1
+                np.testing.assert_allclose(xc, ref, atol=1e-7)
+                if used:  # the reported set is the one certified: it reproduces the point
+                    code2, xc2 = _certify(pb, rows, box)
+                    assert code2 == code and np.array_equal(xc2, xc)
+    assert certified[4] > certified[1] > 0, certified
+
+
+def test_search_stops_when_a_correction_changes_nothing():
+    """A guess whose KKT point is certified needs no correction (``used = 0``); a problem whose
+    corrections cycle or stall returns uncertified within the budget, never raises."""
+    pb = PROBLEMS[-1]
+    _, rows, box = _truth(pb)
+    code, _, used, _, _ = _search(pb, rows, box, 4)
+    assert code >= 0 and not code & VERIFIED_BAD and used == 0
+    infeasible = QPProblem(np.eye(N), np.zeros(N), np.vstack([np.eye(N)[:1], -np.eye(N)[:1]]), np.array([-1.0, -1.0]),
+                           np.zeros((0, N)), np.zeros(0), np.full(N, -5.0), np.full(N, 5.0))
+    code, _, used, _, _ = _search(infeasible, [], np.zeros(N), 4)
+    assert (code < 0 or code & VERIFIED_BAD) and used <= 4
+
+
+def test_warm_up_runs_every_path_and_leaves_no_state(monkeypatch):
+    stages = []
+    solve = QPSolver.solve
+    monkeypatch.setattr(QPSolver, "solve", lambda self, *a, **k: stages.append(solve(self, *a, **k).stage) or None)
+    sv = QPSolver("daqp")
+    sv.warm_up()
+    assert {"solver", "relaxed", "fallback"} <= set(stages) and {"warm", "corrected"} & set(stages), stages
+    assert sv._guess is None and not sv._warm_first and sv.shortcut
