@@ -44,8 +44,8 @@ c. the remembered set, then the empty one, each corrected up to ``CORRECTIONS`` 
 (b) goes first after a step that (b) won. The set that won is remembered for (a).
 A guess that fails its certificate is never returned; every accepted one matches DAQP to
 ~1e-13 (the optimum is unique on the filter's QPs). On the Track benchmark (1 800 filter
-steps, 40% with active rows) one correction reached the solver on 0.7% of the steps and
-four corrections on MEASURE.
+steps, 40% with active rows) 0.1% of the steps reach the solver with four corrections
+(0.7% with one).
 
 Regularisation: the solvers in ``qp_qpsolvers.NEEDS_PD`` (quadprog, cvxopt, ecos) factorise
 ``P`` and need strict convexity. They get ``P + regularization·I`` plus the exact
@@ -91,7 +91,7 @@ SOLVERS: tuple[str, ...] = _DIRECT + tuple(f"qpsolvers:{s}" for s in QPSOLVERS_N
 _PREFERENCE = ("daqp", "qpsolvers:daqp", "qpsolvers:quadprog", "qpsolvers:piqp", "clarabel")
 DEFAULT_SOLVER: str = next(s for s in _PREFERENCE if s in SOLVERS)
 # QPResult.stage: stage 0 (the hint or the KKT point with no active row; the remembered
-# active set; its one correction), 1 (the backend), 2, 3 (module docstring).
+# active set; its corrections), 1 (the backend), 2, 3 (module docstring).
 STAGES = ("hint", "kkt", "warm", "corrected", "solver", "relaxed", "fallback")
 CORRECTIONS = 4  # stage 0c: corrections per guess (qp_kkt.search); measured in the module docstring
 

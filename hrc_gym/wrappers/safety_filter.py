@@ -27,7 +27,7 @@ verifies the solution, else solves a relaxed problem (slack on the rows, flagged
 
 ``info`` gains, every step: ``filter``, ``filter_status``, ``filter_stage`` (where the torque
 came from: ``"hint"`` = the nominal torque, no row active; ``"warm"`` = the last solution's
-active set, ``"corrected"`` = a one-step correction of it, each certified by its KKT
+active set, ``"corrected"`` = up to four corrections of it, each certified by its KKT
 conditions; ``"solver"``; ``"relaxed"``; ``"fallback"``; :data:`hrc_gym.safety.qp.STAGES`),
 ``filter_objective``,
 ``filter_slack`` (max row violation of the returned τ), ``filter_solve_time``,
