@@ -245,15 +245,3 @@ def _correct(G, h, lb, ub, rows, box, x, mult, scale, tol):
             elif x[j] < lb[j] - t:
                 new_box[j], changed = -1, True
     return _indices(member), new_box, changed
-
-
-@numba.njit(cache=True)
-def corrected_guess(P, q, G, h, A, b, lb, ub, rows, box, tol):
-    """:func:`_correct` of a guess from its own KKT point: ``(rows', box', changed)``
-    (``changed`` False if the KKT system is singular)."""
-    n = q.shape[0]
-    x = np.empty(n)
-    mult = np.empty(rows.shape[0] + n)
-    if kkt_point(P, q, G, h, A, b, lb, ub, rows, box, x, mult) < 0:
-        return rows, box, False
-    return _correct(G, h, lb, ub, rows, box, x, mult, _dual_scale(P, q, x), tol)

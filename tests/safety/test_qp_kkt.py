@@ -101,25 +101,6 @@ def test_dependent_guess_is_singular_not_accepted():
     assert code & SINGULAR or code == BOX_FAILED or code & VERIFIED_BAD
 
 
-def test_one_correction_adds_violated_and_drops_negative_multiplier_rows():
-    """Separable QP ``min ½‖x - c‖²  s.t.  x_i <= h_i``: the active set is ``{i : c_i > h_i}``.
-    From the empty guess the KKT point is ``c`` (violated rows added); from the full guess it
-    is ``h`` with multipliers ``c - h`` (negative ones dropped): one correction is exact."""
-    from hrc_gym.safety.qp_kkt import corrected_guess
-
-    rng = np.random.default_rng(9)
-    c, h = rng.normal(size=N), rng.normal(size=N)
-    pb = QPProblem(np.eye(N), -c, np.eye(N), h, np.zeros((0, N)), np.zeros(0), np.full(N, -10.0), np.full(N, 10.0))
-    truth = np.flatnonzero(c > h)
-    for start in (np.zeros(0, dtype=np.int64), np.arange(N, dtype=np.int64)):
-        rows, box, changed = corrected_guess(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, start,
-                                             np.zeros(N, dtype=np.int8), 1e-9)
-        assert changed and list(rows) == list(truth) and not box.any()
-        code, x = _certify(pb, rows, box)
-        assert code == 0
-        np.testing.assert_allclose(x, np.minimum(c, h), atol=1e-12)
-
-
 def _search(pb, rows, box, corrections, tol=1e-6):
     x, xc, r_in, slack = np.empty(N), np.empty(N), np.empty(pb.m), np.empty(pb.m)
     rows_out, box_out = np.empty(pb.m, dtype=np.int64), np.empty(N, dtype=np.int8)
@@ -173,3 +154,18 @@ def test_warm_up_runs_every_path_and_leaves_no_state(monkeypatch):
     sv.warm_up()
     assert {"solver", "relaxed", "fallback"} <= set(stages) and {"warm", "corrected"} & set(stages), stages
     assert sv._guess is None and not sv._warm_first and sv.shortcut
+
+
+def test_one_correction_adds_violated_and_drops_negative_multiplier_rows():
+    """Separable QP ``min ½‖x - c‖²  s.t.  x_i <= h_i``: the active set is ``{i : c_i > h_i}``.
+    From the empty guess the KKT point is ``c`` (violated rows added); from the full guess it
+    is ``h`` with multipliers ``c - h`` (negative ones dropped): one correction is exact."""
+    rng = np.random.default_rng(9)
+    c, h = rng.normal(size=N), rng.normal(size=N)
+    pb = QPProblem(np.eye(N), -c, np.eye(N), h, np.zeros((0, N)), np.zeros(0), np.full(N, -10.0), np.full(N, 10.0))
+    truth = np.flatnonzero(c > h)
+    for start in (np.zeros(0, dtype=np.int64), np.arange(N, dtype=np.int64)):
+        code, x, used, rows, box = _search(pb, start, np.zeros(N), 1, tol=1e-9)
+        assert used == 1 and list(rows) == list(truth) and not box.any()
+        assert code == 0
+        np.testing.assert_allclose(x, np.minimum(c, h), atol=1e-12)
