@@ -45,7 +45,11 @@ c. the remembered set, then the empty one, each corrected up to ``CORRECTIONS`` 
 A guess that fails its certificate is never returned; every accepted one matches DAQP to
 ~1e-13 (the optimum is unique on the filter's QPs). On the Track benchmark (1 800 filter
 steps, 40% with active rows) 0.1% of the steps reach the solver with four corrections
-(0.7% with one).
+(0.7% with one); every other step matches DAQP's solution to 1.2e-13.
+
+The first ``QPSolver`` of each solver and size in a process runs :meth:`QPSolver.warm_up`
+(every stage once), so the numba and backend first-call costs (~15 ms) are paid at
+construction, not at the first constrained step.
 
 Regularisation: the solvers in ``qp_qpsolvers.NEEDS_PD`` (quadprog, cvxopt, ecos) factorise
 ``P`` and need strict convexity. They get ``P + regularization·I`` plus the exact
