@@ -41,11 +41,10 @@ c. the remembered set, then the empty one, each corrected up to ``CORRECTIONS`` 
    (:func:`~hrc_gym.safety.qp_kkt.search`: negative multipliers dropped, violated rows and
    bounds added, the new set certified again), in one compiled call per set.
 
-(b) goes first after a step that (b) won. The set that won is remembered for (a).
-A guess that fails its certificate is never returned; every accepted one matches DAQP to
-~1e-13 (the optimum is unique on the filter's QPs). On the Track benchmark (1 800 filter
-steps, 40% with active rows) 0.1% of the steps reach the solver with four corrections
-(0.7% with one); every other step matches DAQP's solution to 1.2e-13.
+(b) goes first after a step that (b) won; the set that won is remembered for (a). A guess
+that fails its certificate is never returned. On the Track benchmark (1 800 filter steps,
+40% with active rows) 0.1% of the steps reach the solver with four corrections (0.7% with
+one); every other step matches DAQP's solution to 1.2e-13 (the optimum is unique there).
 
 The first ``QPSolver`` of each solver and size in a process runs :meth:`QPSolver.warm_up`
 (every stage once), so the numba and backend first-call costs (~15 ms) are paid at
@@ -246,12 +245,14 @@ class QPSolver:
         feasible = QPProblem.make(P, q, lb, ub, G=e0, h=np.array([-1.0]))  # x_0 <= -1: active
         infeasible = QPProblem.make(P, q, lb, ub, G=np.vstack([e0, -e0]), h=np.array([-1.0, -1.0]))  # and x_0 >= 1
         nan = QPProblem.make(P, np.full(n, np.nan), lb, ub)
-        shortcut = self.shortcut
-        for self.shortcut, pb in ((False, feasible), (True, feasible), (True, infeasible), (True, nan)):
-            self.solve(pb, np.zeros(n), hint=np.zeros(n))
-        self.shortcut = shortcut
+        saved = self.shortcut
+        try:
+            for self.shortcut, pb in ((False, feasible), (True, feasible), (True, infeasible), (True, nan)):
+                self.solve(pb, np.zeros(n), hint=np.zeros(n))
+        finally:
+            self.shortcut = saved
+            self.reset()
         _WARM.add((self.solver, self.n))
-        self.reset()
 
     def __repr__(self) -> str:
         return f"QPSolver({self.solver!r}, n={self.n}, tol={self.tol})"
