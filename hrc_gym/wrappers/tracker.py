@@ -19,6 +19,7 @@ from collections import deque
 
 import numpy as np
 
+from hrc_gym.human.behaviour import as_float
 from hrc_gym.safety.context import HumanSpheres
 
 
@@ -42,12 +43,10 @@ class HumanTracker:
     ):
         if int(latency_steps) != latency_steps or latency_steps < 0:
             raise ValueError(f"latency_steps must be a non-negative integer, got {latency_steps}")
-        for name, val in (("position_noise", position_noise), ("velocity_noise", velocity_noise), ("radius_margin", radius_margin), ("r_h", r_h)):
-            if not (np.isfinite(val) and val >= 0):
-                raise ValueError(f"{name} must be finite and >= 0, got {val}")
-        self.r_h, self.latency_steps = float(r_h), int(latency_steps)
-        self.position_noise, self.velocity_noise = float(position_noise), float(velocity_noise)
-        self.radius_margin = float(radius_margin)
+        self.r_h, self.latency_steps = as_float(r_h, "r_h", low=0.0), int(latency_steps)
+        self.position_noise = as_float(position_noise, "position_noise", low=0.0)
+        self.velocity_noise = as_float(velocity_noise, "velocity_noise", low=0.0)
+        self.radius_margin = as_float(radius_margin, "radius_margin", low=0.0)
         self._seed = seed
         self._passthrough = self.ideal and self.radius_margin == 0.0
         self._radii: dict[int, np.ndarray] = {}
