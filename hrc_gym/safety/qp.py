@@ -335,10 +335,10 @@ class QPSolver:
 
     def _certified(self, pb: QPProblem, guess, corrections: int = 0):
         """``(Checked | None, (rows, box), corrections used)``: :func:`qp_kkt.search` from an
-        active-set guess (the KKT point of the last set it tried, with its certificate)."""
+        active-set guess (the last set tried; output buffers only if it may be corrected)."""
         n, m = pb.n, pb.m
         x, xc, r_in, slack = np.empty(n), np.empty(n), np.empty(m), np.empty(m)
-        rows, box = np.empty(m, dtype=np.int64), np.empty(n, dtype=np.int8)
+        rows, box = (np.empty(m, dtype=np.int64), np.empty(n, dtype=np.int8)) if corrections else guess
         code, eq, used = search(pb.P, pb.q, pb.G, pb.h, pb.A, pb.b, pb.lb, pb.ub, guess[0], guess[1],
                                 self.tol, corrections, x, xc, r_in, slack, rows, box)
         tried = (rows[rows >= 0], box) if used else guess
