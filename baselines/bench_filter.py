@@ -46,7 +46,7 @@ from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
 from hrc_gym.control.unified import UnifiedTaskController
 from hrc_gym.envs.track import HOME_EE
 from hrc_gym.safety.qp import DEFAULT_SOLVER, SOLVERS
-from hrc_gym.safety.qp_samples import save_samples
+from hrc_gym.safety.qp.samples import save_samples
 
 RESULTS = Path(__file__).parent / "results"
 PARTS = ("filter_time_model", "filter_time_rows", "filter_time_solve", "filter_time")

@@ -5,8 +5,8 @@ Usage::
     python baselines/bench_solvers.py [--samples baselines/results/qp_samples.npz]
                                       [--synthetic 400] [--seed 0] [--solvers a,b,...]
 
-Samples file format (``.npz``, written by ``hrc_gym.safety.qp_samples.save_samples(path, problems)``,
-read by ``hrc_gym.safety.qp_samples.load_samples``), N samples, n joints, M = max rows, Pm = max
+Samples file format (``.npz``, written by ``hrc_gym.safety.qp.samples.save_samples(path, problems)``,
+read by ``hrc_gym.safety.qp.samples.load_samples``), N samples, n joints, M = max rows, Pm = max
 equality rows::
 
     P  (N, n, n)   q  (N, n)
@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from hrc_gym.safety.qp import DEFAULT_SOLVER, SOLVERS, QPProblem, QPSolver
-from hrc_gym.safety.qp_samples import load_samples
+from hrc_gym.safety.qp.samples import load_samples
 
 HERE = Path(__file__).resolve().parent
 TORQUE_LIMIT = np.array([150.0, 150.0, 150.0, 28.0, 28.0, 28.0])

@@ -11,6 +11,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from hrc_gym.motion import min_jerk, smoothstep
+
 TOOL_DOWN = np.diag([1.0, -1.0, -1.0])  # tool z axis pointing down, x along world x
 
 
@@ -32,27 +34,6 @@ class TaskReference:
 TrajectoryFn = Callable[[float], TaskReference]
 
 
-def _smoothstep(x: float) -> tuple[float, float, float]:
-    """Quintic 10-15-6 ramp on [0, 1] and its first two derivatives in x."""
-    if x <= 0.0:
-        return 0.0, 0.0, 0.0
-    if x >= 1.0:
-        return 1.0, 0.0, 0.0
-    s = x * x * x * (10 - 15 * x + 6 * x * x)
-    ds = 30 * x * x * (1 - x) ** 2
-    dds = 60 * x * (1 - x) * (1 - 2 * x)
-    return s, ds, dds
-
-
-def min_jerk(p0, p1, t: float, duration: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Minimum-jerk point-to-point motion ``p0 -> p1`` over ``duration`` s at time ``t``."""
-    p0 = np.asarray(p0, dtype=float)
-    p1 = np.asarray(p1, dtype=float)
-    s, ds, dds = _smoothstep(t / duration)
-    dp = p1 - p0
-    return p0 + s * dp, ds / duration * dp, dds / duration**2 * dp
-
-
 @dataclass(frozen=True)
 class LissajousTrajectory:
     """``p_d(t) = c + α(t) A ∘ sin(2π f t + φ)`` with a min-jerk amplitude ramp ``α`` over
@@ -71,7 +52,7 @@ class LissajousTrajectory:
         A = np.asarray(self.amplitude, dtype=float)
         arg = w * t + np.asarray(self.phase, dtype=float)
         s, c = np.sin(arg), np.cos(arg)
-        al, dal, ddal = _smoothstep(t / self.ramp_time)
+        al, dal, ddal = smoothstep(t / self.ramp_time)
         dal, ddal = dal / self.ramp_time, ddal / self.ramp_time**2
         x, dx, ddx = A * s, A * w * c, -A * w * w * s
         p = np.asarray(self.center, dtype=float) + al * x

@@ -34,7 +34,7 @@ import numpy as np
 from hrc_gym.control.kalman import ForceKalman
 from hrc_gym.control.orientation_set import OrientationSet
 from hrc_gym.control.task_set import TaskSet, _gain
-from hrc_gym.control.trajectory import min_jerk
+from hrc_gym.motion import min_jerk
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.robot import RobotModel
 from hrc_gym.safety.assemble import least_squares, problem

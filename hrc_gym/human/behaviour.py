@@ -7,7 +7,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from hrc_gym.control.trajectory import min_jerk as _min_jerk
+from hrc_gym.motion import min_jerk as _min_jerk
+from hrc_gym.validate import as_float
 
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.human.context import HandCommand, HumanContext
@@ -58,19 +59,6 @@ class HumanBehaviour(ABC):
             raise RuntimeError(f"{type(self).__name__}.command() called before reset()")
 
 
-def as_float(x: object, what: str, *, low: float | None = None, strict: bool = False) -> float:
-    """``float(x)``, finite and ``>= low`` (``> low`` if ``strict``), else ValueError."""
-    try:
-        val = float(x)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be a float, got {x!r}") from exc
-    if not np.isfinite(val):
-        raise ValueError(f"{what} must be finite, got {val}")
-    if low is not None and (val <= low if strict else val < low):
-        raise ValueError(f"{what} must be {'>' if strict else '>='} {low}, got {val}")
-    return val
-
-
 def min_jerk(
     p0: np.ndarray, p1: np.ndarray, duration: float, tau: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -78,7 +66,7 @@ def min_jerk(
 
     Returns exact (p, v, a); holds ``p0`` before the start and ``p1`` after ``duration``.
     Peak speed is ``1.875 |p1 - p0| / duration``. (The profile itself is
-    :func:`hrc_gym.control.trajectory.min_jerk`, shared with the robot's trajectories.)
+    :func:`hrc_gym.motion.min_jerk`, shared with the robot's trajectories.)
     """
     if duration <= 0.0:
         return np.array(p1, dtype=float), np.zeros(3), np.zeros(3)

@@ -15,6 +15,7 @@ from hrc_gym.human.behaviour import (
     min_jerk,
 )
 from hrc_gym.human.context import HandCommand, HumanContext, as_vec3
+from hrc_gym.human.spec import register
 
 __all__ = ["Approach", "Guide", "Handover"]
 
@@ -41,6 +42,7 @@ def _brake(x: float) -> tuple[float, float]:
     return float(np.sin(0.5 * np.pi * x)), float(0.5 * np.pi * np.cos(0.5 * np.pi * x))
 
 
+@register
 class Approach(HumanBehaviour):
     """Move toward ``link`` (a capsule name or ``"ee"``) at ``speed`` m/s, then stop and hold.
 
@@ -225,6 +227,7 @@ class _Grasp(HumanBehaviour):
         return self.phase == "done"
 
 
+@register
 class Guide(_Grasp):
     """Hand-guiding, eq. (4): grasp the EE and pull it toward ``goal`` p_g (m).
 
@@ -293,6 +296,7 @@ class Guide(_Grasp):
         return force, np.zeros(3), self._settled >= self.settle_time or timeout
 
 
+@register
 class Handover(_Grasp):
     """Grasp the EE, twist it with ``torque_ee = torque * tool_axis`` for ``twist_duration`` s.
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from hrc_gym.human.behaviour import HumanBehaviour, as_float, min_jerk
 from hrc_gym.human.context import HandCommand, HumanContext, as_vec3
+from hrc_gym.human.spec import register
 
 __all__ = ["Still", "Reach", "PassBy", "RandomReach", "Trajectory"]
 
@@ -28,6 +29,7 @@ def _opt_duration(x: object, what: str) -> float | None:
     return None if x is None else as_float(x, what, low=0.0)
 
 
+@register
 class Still(HumanBehaviour):
     """Hold ``position`` (m; default: the hand position at reset).
 
@@ -60,6 +62,7 @@ class Still(HumanBehaviour):
         )
 
 
+@register
 class Reach(HumanBehaviour):
     """Minimum-jerk reach (quintic 10-15-6) from the reset position to ``target`` (m).
 
@@ -98,6 +101,7 @@ class Reach(HumanBehaviour):
         return hasattr(self, "_start") and self._t >= self._start + self.duration
 
 
+@register
 class PassBy(HumanBehaviour):
     """Straight pass from ``start`` to ``end`` (m) with min-jerk timing.
 
@@ -156,6 +160,7 @@ class PassBy(HumanBehaviour):
         return hasattr(self, "_t1") and self._t >= self._t1 + self._duration
 
 
+@register
 class RandomReach(HumanBehaviour):
     """Seeded sequence of min-jerk reaches to points drawn uniformly in a box.
 
@@ -243,6 +248,7 @@ class RandomReach(HumanBehaviour):
         return getattr(self, "_finished", False)
 
 
+@register
 class Trajectory(HumanBehaviour):
     """Wrap a user callable ``fn(t) -> (p, v, a)`` (m, m/s, m/s^2).
 

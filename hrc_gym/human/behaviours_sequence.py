@@ -9,10 +9,12 @@ import numpy as np
 
 from hrc_gym.human.behaviour import HumanBehaviour
 from hrc_gym.human.context import HandCommand, HumanContext
+from hrc_gym.human.spec import make_behaviour, register
 
 __all__ = ["Sequence", "WaitForTask"]
 
 
+@register
 class Sequence(HumanBehaviour):
     """Run ``behaviours`` in order, switching when the current one is ``done``.
 
@@ -25,8 +27,6 @@ class Sequence(HumanBehaviour):
     name: ClassVar[str] = "sequence"
 
     def __init__(self, *, behaviours: Iterable[object] = ()) -> None:
-        from hrc_gym.human.registry import make_behaviour  # avoid an import cycle
-
         if isinstance(behaviours, (str, bytes)) or not isinstance(behaviours, Iterable):
             raise ValueError(f"Sequence.behaviours must be a list of specs, got {behaviours!r}")
         self.behaviours: tuple[HumanBehaviour, ...] = tuple(make_behaviour(b) for b in behaviours)
@@ -65,6 +65,7 @@ class Sequence(HumanBehaviour):
         return f"Sequence(behaviours={list(self.behaviours)!r})"
 
 
+@register
 class WaitForTask(HumanBehaviour):
     """Hold still until the robot's task clock (``ctx.task_time``) reaches ``task_time`` s,
     then run ``behaviour`` (reset at that moment). A cooperative human times an intervention
@@ -74,8 +75,6 @@ class WaitForTask(HumanBehaviour):
     name: ClassVar[str] = "wait_for_task"
 
     def __init__(self, *, task_time: float = 0.0, behaviour: object = "still") -> None:
-        from hrc_gym.human.registry import make_behaviour  # avoid an import cycle
-
         self.task_time = float(task_time)
         self.behaviour = make_behaviour(behaviour)
         self.started = False

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hrc_gym.human.behaviour import as_float
+from hrc_gym.validate import as_float
 from hrc_gym.human.context import HandCommand, as_vec3
 
 __all__ = ["HandDrive"]

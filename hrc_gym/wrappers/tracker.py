@@ -19,7 +19,7 @@ from collections import deque
 
 import numpy as np
 
-from hrc_gym.human.behaviour import as_float
+from hrc_gym.validate import as_float
 from hrc_gym.safety.context import HumanSpheres
 
 

@@ -17,7 +17,7 @@ BAD_EQUALITY = 2
 
 CLIPPED = 4
 NONFINITE = 8
-DUAL_INFEASIBLE = 32  # set by qp_kkt.certify
+DUAL_INFEASIBLE = 32  # set by kkt.certify
 _EMPTY = np.zeros(0, dtype=np.intp)
 
 
@@ -89,7 +89,7 @@ def verify(P, q, G, h, A, b, lb, ub, x, tol, xc, r_in, slack):
 
 def bad_rows(M, r, res, x, tol):
     """Indices of rows with ``res`` beyond ``tol·(1 + |r_i| + |M_i|·|x|)``; NaN is bad
-    (for messages; :func:`~hrc_gym.safety.qp_check.verify` decides)."""
+    (for messages; :func:`~hrc_gym.safety.qp.check.verify` decides)."""
     if not res.size:
         return _EMPTY
     return np.flatnonzero(~(res <= tol * (1.0 + np.abs(r) + np.abs(M) @ np.abs(x))))

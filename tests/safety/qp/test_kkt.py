@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from hrc_gym.safety.qp import QPProblem, QPSolver
-from hrc_gym.safety.qp_check import BAD_INEQUALITY, BOX_FAILED, DUAL_INFEASIBLE
-from hrc_gym.safety.qp_kkt import SINGULAR, active_set, certify, search
-from tests.safety.test_qp import N, PROBLEMS, random_problem, reference
+from hrc_gym.safety.qp.check import BAD_INEQUALITY, BOX_FAILED, DUAL_INFEASIBLE
+from hrc_gym.safety.qp.kkt import SINGULAR, active_set, certify, search
+from tests.safety.qp.test_solver import N, PROBLEMS, random_problem, reference
 
 VERIFIED_BAD = BAD_INEQUALITY | DUAL_INFEASIBLE | SINGULAR
 

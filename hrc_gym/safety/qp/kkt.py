@@ -10,7 +10,7 @@ minimises the objective with those constraints held as equalities::
 
 ``x`` is *the* optimum (KKT conditions: stationarity and the active constraints hold by
 construction) iff it also satisfies every other row and bound (primal feasibility,
-checked by :func:`~hrc_gym.safety.qp_check.verify`) and the multipliers of the guessed
+checked by :func:`~hrc_gym.safety.qp.check.verify`) and the multipliers of the guessed
 inequalities are non-negative (dual feasibility, up to a tolerance scaled by the data).
 An empty guess is the equality-constrained minimiser (the filter's "no active row" step);
 the previous step's active set is the usual guess while a row stays active. A wrong guess
@@ -25,7 +25,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .qp_check import BAD_EQUALITY, BAD_INEQUALITY, DUAL_INFEASIBLE, NONFINITE, row_residual, verify
+from .check import BAD_EQUALITY, BAD_INEQUALITY, DUAL_INFEASIBLE, NONFINITE, row_residual, verify
 
 SINGULAR = 16
 _NOT_OPTIMAL = BAD_INEQUALITY | BAD_EQUALITY | NONFINITE | DUAL_INFEASIBLE

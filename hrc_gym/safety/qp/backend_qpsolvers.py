@@ -26,7 +26,7 @@ NEEDS_PD = frozenset({"quadprog", "ecos", "cvxopt"})
 _EPS = 1e-9
 QPS_OPTIONS: dict[str, dict] = {
     "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-12, "tol_feas": 1e-10,
-                 "tol_ktratio": 1e-10},  # as the direct backend (qp_clarabel._settings)
+                 "tol_ktratio": 1e-10},  # as the direct backend (backend_clarabel._settings)
     "daqp": {"primal_tol": _EPS},  # eps_prox < 0 (default): DAQP regularises a PSD P itself
     "cvxopt": {"abstol": _EPS, "reltol": _EPS, "feastol": _EPS},
     "ecos": {"abstol": _EPS, "reltol": _EPS, "feastol": _EPS},

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .qp import QPProblem
+from .solver import QPProblem
 
 __all__ = ["load_samples", "save_samples"]
 

@@ -22,15 +22,15 @@ not checked; it goes through three stages:
    Non-finite problem data skip straight to this stage.
 
 Solver names (``SOLVERS``): ``"clarabel"`` is the direct Clarabel backend with a fixed
-sparsity pattern (:mod:`hrc_gym.safety.qp_clarabel`); every solver installed for qpsolvers
+sparsity pattern (:mod:`hrc_gym.safety.qp.backend_clarabel`); every solver installed for qpsolvers
 is ``"qpsolvers:<name>"`` (``"qpsolvers:clarabel"`` is Clarabel through qpsolvers). A bare
 name other than ``"clarabel"`` (e.g. ``"daqp"``) is accepted as ``"qpsolvers:<name>"``.
-``"daqp"`` calls DAQP directly (:mod:`hrc_gym.safety.qp_daqp`).
+``"daqp"`` calls DAQP directly (:mod:`hrc_gym.safety.qp.backend_daqp`).
 ``DEFAULT_SOLVER`` is the first installed one of ``_PREFERENCE`` (measured by
 ``baselines/bench_solvers.py``: fastest that agrees with clarabel to 1e-6).
 
 Stage 0 (before 1): certified guesses of the active set, no solver call
-(:mod:`hrc_gym.safety.qp_kkt`). A guess is solved as one KKT system with its rows and bounds
+(:mod:`hrc_gym.safety.qp.kkt`). A guess is solved as one KKT system with its rows and bounds
 held; the point is returned only if it is primal feasible (``verify``) and its multipliers
 are non-negative — then it is *the* optimum. In order:
 
@@ -38,7 +38,7 @@ a. the active set of the last solution (``QPSolver`` remembers it; ``reset()`` f
 b. the caller's ``hint`` (a filter's nominal torque: the minimiser without the safety rows),
    returned unchanged if it satisfies every row and the box; without a hint, the empty set;
 c. the remembered set, then the empty one, each corrected up to ``CORRECTIONS`` (4) times
-   (:func:`~hrc_gym.safety.qp_kkt.search`: negative multipliers dropped, violated rows and
+   (:func:`~hrc_gym.safety.qp.kkt.search`: negative multipliers dropped, violated rows and
    bounds added, the new set certified again), in one compiled call per set.
 
 (b) goes first after a step that (b) won; the set that won is remembered for (a). A guess
@@ -50,7 +50,7 @@ The first ``QPSolver`` of each solver and size in a process runs :meth:`QPSolver
 (every stage once), so the numba and backend first-call costs (~15 ms) are paid at
 construction, not at the first constrained step.
 
-Regularisation: the solvers in ``qp_qpsolvers.NEEDS_PD`` (quadprog, cvxopt, ecos) factorise
+Regularisation: the solvers in ``backend_qpsolvers.NEEDS_PD`` (quadprog, cvxopt, ecos) factorise
 ``P`` and need strict convexity. They get ``P + regularization·I`` plus the exact
 augmented-Lagrangian term ``½ρ‖Aτ - b‖²`` (``P += ρAᵀA``, ``q -= ρAᵀb``, ``ρ = max|P| /
 max|AᵀA|``), which is zero with zero gradient on ``Aτ = b``: it changes only the conditioning.
@@ -72,13 +72,13 @@ import numpy as np
 from hrc_gym._trusted import trusted
 from hrc_gym.errors import UnknownNameError
 
-from .qp_check import NONFINITE, Checked, accepted, bad_rows, check, data_finite, why
-from .qp_clarabel import ClarabelBackend
-from .qp_kkt import SINGULAR, active_set, search
-from .qp_qpsolvers import QPSOLVERS_NAMES, QpsolversBackend
+from .check import NONFINITE, Checked, accepted, bad_rows, check, data_finite, why
+from .backend_clarabel import ClarabelBackend
+from .kkt import SINGULAR, active_set, search
+from .backend_qpsolvers import QPSOLVERS_NAMES, QpsolversBackend
 
 try:
-    from .qp_daqp import DaqpBackend
+    from .backend_daqp import DaqpBackend
 
     _DIRECT = ("clarabel", "daqp")
 except ImportError:  # daqp is optional (the "solvers" extra)
@@ -96,7 +96,7 @@ DEFAULT_SOLVER: str = next(s for s in _PREFERENCE if s in SOLVERS)
 # QPResult.stage: stage 0 (the hint or the KKT point with no active row; the remembered
 # active set; its corrections), 1 (the backend), 2, 3 (module docstring).
 STAGES = ("hint", "kkt", "warm", "corrected", "solver", "relaxed", "fallback")
-CORRECTIONS = 4  # stage 0c: corrections per guess (qp_kkt.search); measured in the module docstring
+CORRECTIONS = 4  # stage 0c: corrections per guess (kkt.search); measured in the module docstring
 
 
 def resolve_solver(name: str) -> str:
@@ -334,7 +334,7 @@ class QPSolver:
         return check(pb, hint, pb.n, self.tol) if hint is not None else self._certified(pb, self._no_guess)[0]
 
     def _certified(self, pb: QPProblem, guess, corrections: int = 0):
-        """``(Checked | None, (rows, box), corrections used)``: :func:`qp_kkt.search` from an
+        """``(Checked | None, (rows, box), corrections used)``: :func:`kkt.search` from an
         active-set guess (the last set tried; output buffers only if it may be corrected)."""
         n, m = pb.n, pb.m
         x, xc, r_in, slack = np.empty(n), np.empty(n), np.empty(m), np.empty(m)

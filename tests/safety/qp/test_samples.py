@@ -1,10 +1,10 @@
-"""hrc_gym.safety.qp_samples: the QP sample file."""
+"""hrc_gym.safety.qp.samples: the QP sample file."""
 from __future__ import annotations
 
 import numpy as np
 
-from hrc_gym.safety.qp_samples import load_samples, save_samples
-from tests.safety.test_qp import FIELDS, PROBLEMS
+from hrc_gym.safety.qp.samples import load_samples, save_samples
+from tests.safety.qp.test_solver import FIELDS, PROBLEMS
 
 
 def test_save_load_samples_roundtrip(tmp_path):
