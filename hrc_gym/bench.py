@@ -35,8 +35,11 @@ def resolve_scenario(name: str) -> str:
     raise UnknownNameError("scenario", name, [SHORT[e] for e in SCENARIOS])
 
 
-def run_episode(env_id: str, filter_name: str, seed: int, max_steps: int | None = None, render: bool = False):
-    """One episode; returns ``(record, metrics, frames)``."""
+def run_episode(
+    env_id: str, filter_name: str, seed: int, max_steps: int | None = None, render: bool = False, progress: bool = False
+):
+    """One episode; returns ``(record, metrics, frames)``. ``render``: a frame every 4th
+    control step, from the first; ``progress``: a progress bar on stderr."""
     import gymnasium as gym
 
     import hrc_gym  # noqa: F401  (registers the ids in a worker process)
@@ -61,15 +64,20 @@ def run_episode(env_id: str, filter_name: str, seed: int, max_steps: int | None 
     )
     frames = []
     steps = max_steps if max_steps is not None else env.spec.max_episode_steps
-    for _ in range(steps):
+    from tqdm import tqdm
+
+    bar = tqdm(total=steps, desc=f"{SHORT[env_id]} {filter_name} seed {seed}", unit="step", disable=not progress)
+    for k in range(steps):
         tau = ctrl(info)
         _, reward, terminated, truncated, info = env.step(tau)
         info["ctrl_p_d"], info["ctrl_mode"] = ctrl.last.p_d, ctrl.mode
         rec.add(info, reward)
-        if render and len(frames) < 100000 and int(round(info["time"] / base.dt)) % 4 == 0:
+        if render and len(frames) < 100000 and k % 4 == 0:
             frames.append(env.render())
+        bar.update()
         if terminated or truncated:
             break
+    bar.close()
     env.close()
     record = rec.record()
     for key in ("p_g", "completion_time", "phases_done", "block_in_hand"):

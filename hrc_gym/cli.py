@@ -3,23 +3,113 @@
   hrc-gym bench             every scenario x {tvzcbf, ssm, none} x 2 seeds: table, JSON/CSV, figures
   hrc-gym render SCENARIO   an MP4 (or GIF) of one episode, headless
   hrc-gym demo              a short scripted Track-v0 rollout ending in a hand-robot contact
+
+Every argument is checked before anything runs: a bad value is a usage error (exit code 2,
+one line on stderr naming the value and the valid choices), never a traceback; so is an
+error the library raises for a user's value (``UnknownNameError``, ``ValueError``).
 """
 from __future__ import annotations
 
 import argparse
 import os
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+VIDEO_SUFFIXES = (".mp4", ".gif")
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+DEMO_ROW_EVERY = 25  # control steps between two rows of the demo's table
+
+
+class UsageError(Exception):
+    """A user mistake found after parsing (e.g. an unwritable ``--out``); exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error: ``prog: error: message`` on stderr, exit code 2."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _version() -> str:
+    from importlib import metadata
+
+    try:
+        return metadata.version("hrc_gym")
+    except metadata.PackageNotFoundError:  # a source tree that is not installed
+        import hrc_gym
+
+        return hrc_gym.__version__
+
+
+def _int_at_least(low: int):
+    def parse(text: str) -> int:
+        try:
+            val = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
+        if val < low:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {val}")
+        return val
+
+    parse.__name__ = f"integer >= {low}"
+    return parse
+
+
+def _positive_float(text: str) -> float:
+    try:
+        val = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
+    if not (np.isfinite(val) and val > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return val
+
+
+def _scenario(text: str) -> str:
+    from hrc_gym import bench
+    from hrc_gym.errors import UnknownNameError
+
+    try:
+        return bench.resolve_scenario(text)
+    except UnknownNameError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _writable_dir(path: Path, what: str) -> None:
+    """Create ``path`` (a folder) if needed and check a file can be written in it."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise UsageError(f"argument {what}: cannot write to {str(path)!r}: {exc.strerror or exc}") from None
+
+
+def _output_file(path: Path, suffixes: tuple[str, ...], what: str) -> Path:
+    """Check an output file's extension and that its folder is writable."""
+    if path.suffix.lower() not in suffixes:
+        raise UsageError(
+            f"argument {what}: {str(path)!r} has extension {path.suffix or '(none)'!r}; valid choices: {', '.join(suffixes)}"
+        )
+    if path.is_dir():
+        raise UsageError(f"argument {what}: {str(path)!r} is a folder, not a file")
+    _writable_dir(path.parent, what)
+    return path
+
 
 def _bench(args: argparse.Namespace) -> int:
     from hrc_gym import bench
 
     out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"argument --out: {str(out)!r} is a file, not a folder")
+    _writable_dir(out, "--out")
     results = bench.run_bench(args.scenarios, args.filters, range(args.seeds), jobs=args.jobs, max_steps=args.max_steps)
     paths = bench.write_outputs(results, out)
     print(bench.format_table(bench.summary_rows(results)))
@@ -32,94 +122,125 @@ def _bench(args: argparse.Namespace) -> int:
 
 def _render(args: argparse.Namespace) -> int:
     import imageio.v2 as imageio
+    from tqdm import tqdm
 
     from hrc_gym import bench
 
-    env_id = bench.resolve_scenario(args.scenario)
-    _, metrics, frames = bench.run_episode(env_id, args.filter, args.seed, max_steps=args.steps, render=True)
+    env_id = args.scenario
     out = Path(args.out or f"results/{bench.SHORT[env_id].lower()}_{args.filter}.mp4")
-    out.parent.mkdir(parents=True, exist_ok=True)
+    _output_file(out, VIDEO_SUFFIXES, "--out")
+    _, metrics, frames = bench.run_episode(env_id, args.filter, args.seed, max_steps=args.steps, render=True, progress=True)
     fps = 25  # every 4th 10 ms control step: real time
-    if out.suffix == ".gif":
-        imageio.mimsave(out, frames, duration=1.0 / fps)
+    if out.suffix.lower() == ".gif":
+        kwargs = {"duration": 1.0 / fps, "loop": 0}
     else:
-        imageio.mimsave(out, frames, fps=fps, macro_block_size=8)
+        kwargs = {"fps": fps, "macro_block_size": 8}
+    with imageio.get_writer(out, **kwargs) as writer:
+        for frame in tqdm(frames, desc=f"writing {out.name}", unit="frame", file=sys.stderr):
+            writer.append_data(frame)
     print(f"{len(frames)} frames -> {out}; peak contact force {metrics['peak_contact_force']:.1f} N, cost steps {metrics['cost_steps']:.0f}")
     return 0
 
 
 def _demo(args: argparse.Namespace) -> int:
+    """Track-v0 under the paper's unified task controller, no safety filter; the hand walks
+    to the gripper, touches it and holds still. Each table row reports the *maximum* contact
+    force since the previous row (``info["contact_force"]`` is itself the peak over the
+    step's physics substeps), so the table's largest value is the reported peak."""
     import gymnasium as gym
+    import imageio.v2 as imageio
 
     import hrc_gym  # noqa: F401
-    from hrc_gym.control.computed_torque import ComputedTorqueTracker
+    from hrc_gym.control import UnifiedTaskController
+    from hrc_gym.envs.track import TrackEnv
 
+    out = _output_file(Path(args.out), IMAGE_SUFFIXES, "--out")
     human = ("approach", {"link": args.link, "speed": args.speed, "start_time": 0.5})
     env = gym.make("hrc_gym/Track-v0", human=human, render_mode="rgb_array", width=640, height=480)
-    policy = ComputedTorqueTracker()
+    ctrl = UnifiedTaskController(**getattr(TrackEnv, "CONTROLLER_KWARGS", {}))
     _, info = env.reset(seed=args.seed)
     names = env.unwrapped.capsule_names
-    print(f"{'t [s]':>6} {'min d [m]':>10} {'nearest':>10} {'contact [N]':>12} {'|F_h| [N]':>10} {'track err [m]':>14}")
-    peak, frame = 0.0, None
+    print(f"{'t [s]':>6} {'min d [m]':>10} {'nearest':>10} {'max contact [N]':>16} {'on':>10} {'|F_h| [N]':>10} {'track err [m]':>14}")
+    peak, peak_at, frame = 0.0, None, None
+    row_max, row_link = 0.0, "-"
     for k in range(args.steps):
-        _, reward, term, trunc, info = env.step(policy(info))
-        peak = max(peak, info["contact_force"])
-        if info["contact_force"] > 0 and frame is None:
+        _, reward, term, trunc, info = env.step(ctrl(info))
+        forces = info["contact_forces"]
+        j = int(np.argmax(forces))
+        if forces[j] > row_max:
+            row_max, row_link = float(forces[j]), names[j]
+        if forces[j] > peak:
+            peak, peak_at = float(forces[j]), (names[j], info["time"])
+        if forces[j] > 0 and frame is None:
             frame = env.render()
-        if k % 25 == 0 or k == args.steps - 1:
+        if k % DEMO_ROW_EVERY == 0 or k == args.steps - 1 or term or trunc:
             i = int(np.argmin(info["distances"]))
             print(
-                f"{info['time']:6.2f} {info['distances'][i]:10.3f} {names[i]:>10} {info['contact_force']:12.1f} "
+                f"{info['time']:6.2f} {info['distances'][i]:10.3f} {names[i]:>10} {row_max:16.1f} {row_link:>10} "
                 f"{np.linalg.norm(info['F_h']):10.1f} {-reward:14.4f}"
             )
+            row_max, row_link = 0.0, "-"
         if term or trunc:
             break
     frame = env.render() if frame is None else frame
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    import imageio.v2 as imageio
-
     imageio.imwrite(out, frame)
-    print(f"peak contact force {peak:.1f} N; image written to {out}")
+    where = f" (on {peak_at[0]} at t = {peak_at[1]:.2f} s)" if peak_at else ""
+    print(f"peak contact force {peak:.1f} N{where}; image written to {out}")
     env.close()
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     from hrc_gym.bench import DEFAULT_FILTERS, SHORT, default_jobs
+    from hrc_gym.human.behaviour import EE_LINK
+    from hrc_gym.robot.names import CAPSULES
     from hrc_gym.wrappers import FILTERS
 
-    p = argparse.ArgumentParser(prog="hrc-gym", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = p.add_subparsers(dest="command", required=True)
+    p = _Parser(prog="hrc-gym", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{bench,render,demo}")
+    at_least_1 = _int_at_least(1)
+    scenarios = ", ".join(SHORT.values())
     b = sub.add_parser("bench", help="scenarios x filters x seeds: metrics table, JSON/CSV, figures")
-    b.add_argument("--scenarios", nargs="+", default=list(SHORT.values()), help=f"default: all ({', '.join(SHORT.values())})")
+    b.add_argument("--scenarios", nargs="+", type=_scenario, default=list(SHORT), help=f"default: all ({scenarios})")
     b.add_argument("--filters", nargs="+", default=list(DEFAULT_FILTERS), choices=sorted(FILTERS))
-    b.add_argument("--seeds", type=int, default=2, help="seeds 0..N-1 per (scenario, filter) (default 2)")
-    b.add_argument("--jobs", type=int, default=default_jobs(), help="worker processes (default: cores, max 4)")
-    b.add_argument("--max-steps", type=int, default=None, help="cap episode length (default: the scenario's)")
+    b.add_argument("--seeds", type=at_least_1, default=2, help="seeds 0..N-1 per (scenario, filter) (default 2)")
+    b.add_argument("--jobs", type=at_least_1, default=default_jobs(), help="worker processes (default: cores, max 4)")
+    b.add_argument("--max-steps", type=at_least_1, default=None, help="cap episode length (default: the scenario's)")
     b.add_argument("--out", default="results/bench", help="output folder (default results/bench)")
     b.add_argument("--no-figures", action="store_true")
     b.set_defaults(func=_bench)
     r = sub.add_parser("render", help="an MP4/GIF of one episode (headless, MUJOCO_GL=egl)")
-    r.add_argument("scenario", help=f"one of {', '.join(SHORT.values())}")
+    r.add_argument("scenario", type=_scenario, help=f"one of {scenarios}")
     r.add_argument("--filter", default="tvzcbf", choices=sorted(FILTERS))
     r.add_argument("--seed", type=int, default=0)
-    r.add_argument("--steps", type=int, default=None, help="control steps (default: the whole episode)")
+    r.add_argument("--steps", type=at_least_1, default=None, help="control steps (default: the whole episode)")
     r.add_argument("--out", default=None, help="file .mp4 or .gif (default results/<scenario>_<filter>.mp4)")
     r.set_defaults(func=_render)
-    d = sub.add_parser("demo", help="scripted Track-v0 rollout with a hand-robot contact; writes a PNG")
-    d.add_argument("--link", default="ee", help="capsule the hand approaches, or ee (default: ee)")
-    d.add_argument("--speed", type=float, default=0.3, help="hand approach speed, m/s (default 0.3)")
-    d.add_argument("--steps", type=int, default=300, help="control steps of 10 ms (default 300)")
+    d = sub.add_parser("demo", help="scripted Track-v0 rollout with a hand-robot contact; writes an image")
+    d.add_argument("--link", default=EE_LINK, choices=[*CAPSULES, EE_LINK], help="capsule the hand approaches, or ee (default: ee)")
+    d.add_argument("--speed", type=_positive_float, default=0.3, help="hand approach speed, m/s (default 0.3)")
+    d.add_argument("--steps", type=at_least_1, default=300, help="control steps of 10 ms (default 300)")
     d.add_argument("--seed", type=int, default=0)
-    d.add_argument("--out", default="results/demo.png", help="image file (default results/demo.png)")
+    d.add_argument("--out", default="results/demo.png", help="image file .png or .jpg (default results/demo.png)")
     d.set_defaults(func=_demo)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    return args.func(args)
+    """Run the command; usage errors exit with code 2 (argparse's convention)."""
+    from hrc_gym.errors import HrcGymError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    command = f"{parser.prog} {args.command}"
+    try:
+        return args.func(args)
+    except (UsageError, HrcGymError, ValueError) as exc:
+        # A user's value the library refused (names the value and the valid choices).
+        parser.exit(2, f"{command}: error: {exc}\n")
+    except KeyboardInterrupt:
+        parser.exit(130, f"{command}: interrupted\n")
 
 
 if __name__ == "__main__":
