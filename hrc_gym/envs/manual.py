@@ -56,7 +56,7 @@ COMMON_ARGS = """
 | ``body_region`` | ``"hand"`` (paper: F_c 140 N, k 75 000 N/m, m_h 5.6 kg) | name in ``hrc_gym.safety.BODY_REGIONS`` or a ``BodyRegion`` |
 | ``control_dt`` / ``physics_dt`` | 0.01 / 0.002 s | control period / physics step |
 | ``reset_noise_scale`` | 0.01 rad | joint noise at reset |
-| ``hand_start`` / ``hand_start_noise`` | (0.75, 0.45, 0.35) m / 0.02 m | hand start |
+| ``hand_start_noise`` | 0.02 m | ``U(±hand_start_noise)`` per axis added to ``hand_start`` at reset |
 | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
 | ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` passes its arguments |\n| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std) |
 | ``render_mode`` | None | ``"rgb_array"``, ``"depth_array"`` (headless with ``MUJOCO_GL=egl``) or ``"human"`` |
@@ -71,3 +71,8 @@ def manual(description: str, reward: str, start: str, episode_end: str, args: st
         f"## Starting State\n\n{start.strip()}\n\n## Episode End\n\n{episode_end.strip()}\n\n"
         f"{INFO.strip()}\n{info.strip()}\n\n## Arguments\n\n{table}\n"
     )
+
+
+def vec(x) -> str:
+    """A vector as the manuals print it, e.g. ``(0.75, 0.30, 0.42)``."""
+    return "(" + ", ".join(f"{float(v):.2f}" for v in x) + ")"

@@ -5,7 +5,7 @@ import numpy as np
 
 from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
 from hrc_gym.envs.hrc_env import HRCEnv
-from hrc_gym.envs.manual import manual
+from hrc_gym.envs.manual import manual, vec
 from hrc_gym.human import Guide, Handover, Reach, Sequence, Still, WaitForTask
 
 HOME_EE = np.array([0.45, 0.0, 0.30])
@@ -52,6 +52,9 @@ def pick_place_trajectory() -> WaypointTrajectory:
 class PickPlaceEnv(HRCEnv):
     HAND_START = np.array([0.80, 0.05, 0.35])
     CONTROLLER_KWARGS = {"eps_F_exit": 0.3}
+    # Phase II: the guided place position is the planned one shifted by U(lo, hi) m in x and y.
+    GOAL_SHIFT_X = (-0.03, 0.03)
+    GOAL_SHIFT_Y = (0.06, 0.10)
 
     def default_trajectory(self):
         return pick_place_trajectory()
@@ -61,8 +64,8 @@ class PickPlaceEnv(HRCEnv):
         place = np.array([0.62, 0.02, 0.10]) + rng.uniform(-0.02, 0.02, 3)  # phase I: the human places a block
         c1, c2 = cycle_start(1), cycle_start(2)
         carry_end = sum(SEGMENTS[:5])
-        # phase II goal: above a new place position, 6-10 cm further along +y
-        self.p_g = _at(TARGETS_XY[1] + np.array([rng.uniform(-0.03, 0.03), rng.uniform(0.06, 0.10)]), Z_ABOVE)
+        # phase II goal: above a new place position, further along +y
+        self.p_g = _at(TARGETS_XY[1] + np.array([rng.uniform(*self.GOAL_SHIFT_X), rng.uniform(*self.GOAL_SHIFT_Y)]), Z_ABOVE)
         return Sequence(
             behaviours=[
                 Reach(target=place, duration=1.2, start_time=float(rng.uniform(1.5, 2.0))),
@@ -126,29 +129,34 @@ class PickPlaceEnv(HRCEnv):
         }
 
 
-PickPlaceEnv.__doc__ = manual(
-    description="""
+def _manual(P: type[PickPlaceEnv]) -> str:
+    """The user manual, every number formatted from the scenario's constants."""
+    return manual(
+        description=f"""
 The application example of Shi & Hu (Sec. IV.D): the robot picks three blocks on the left
-of the table and places them on the right, one per 11.5 s cycle, while the human assists:
+of the table and places them on the right, one per {CYCLE:g} s cycle, while the human assists:
 (I) the human reaches in and places something near the robot's path while the robot keeps
 a safe approach velocity; (II) the human intercepts the robot carrying block 1, guides it
-(eq. 4) to a new place position ``p_g`` 6-10 cm beyond the planned one, lets go, and the
+(eq. 4) to a new place position ``p_g`` {100 * P.GOAL_SHIFT_Y[0]:g}-{100 * P.GOAL_SHIFT_Y[1]:g} cm beyond the planned one, lets go, and the
 robot places the block there (the controller keeps the re-plan offset until the gripper
 opens); (III) the human intercepts the robot carrying block 2 and takes it over by a twist
 (handover). Use ``UnifiedTaskController(**PickPlaceEnv.CONTROLLER_KWARGS)`` as nominal.
 """,
-    reward="``r = -‖p_e - p_d‖ + 1`` for each phase completed in the step.",
-    start="""
-Arm at the home pose plus noise, blocks at their pick positions, hand at (0.80, 0.05,
-0.35) m plus noise. Drawn from the seed: the phase-I reach point (±2 cm) and start time,
+        reward="``r = -‖p_e - p_d‖ + 1`` for each phase completed in the step.",
+        start="""
+Arm at the home pose plus noise, blocks at their pick positions, hand at ``hand_start``
+plus noise. Drawn from the seed: the phase-I reach point (±2 cm) and start time,
 and the phase-II goal offset.
 """,
-    episode_end="Never terminated (except divergence); truncated after 3600 steps (36 s).",
-    args="""
+        episode_end="Never terminated (except divergence); truncated after 3600 steps (36 s).",
+        args=f"""
 | ``human`` | the three-phase assistant (seeded) | behaviour spec (see ``Track-v0``) |
 | ``trajectory`` | the pick-and-place cycles | callable ``t -> TaskReference`` |
-| ``hand_start`` | (0.80, 0.05, 0.35) m | hand start |
+| ``hand_start`` | {vec(P.HAND_START)} m | hand start |
 """,
-    info="""``place_goal`` (the phase-II guiding goal, m), ``phase_times`` (3,) s (inf until done), ``phases_done``, ``completion_time``
+        info="""``place_goal`` (the phase-II guiding goal, m), ``phase_times`` (3,) s (inf until done), ``phases_done``, ``completion_time``
 (time the last phase completed; inf until all three), ``block_in_hand``.""",
-)
+    )
+
+
+PickPlaceEnv.__doc__ = _manual(PickPlaceEnv)

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from hrc_gym.human.behaviours_contact import Approach, Guide, Handover
+from hrc_gym.human.behaviours_approach import Approach
+from hrc_gym.human.behaviours_contact import Guide, Handover
 from hrc_gym.human.behaviours_motion import PassBy, RandomReach, Reach, Still, Trajectory
 from hrc_gym.human.behaviours_sequence import Sequence, WaitForTask
 

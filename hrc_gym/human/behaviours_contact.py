@@ -1,4 +1,5 @@
-"""Behaviours that approach or hold the robot: Approach, Guide (eq. (4)), Handover."""
+"""Behaviours that hold the robot: Guide (eq. (4)), Handover (both approach it with
+:class:`~hrc_gym.human.behaviours_approach.Approach` first)."""
 
 from __future__ import annotations
 
@@ -6,125 +7,14 @@ from typing import ClassVar
 
 import numpy as np
 
-from hrc_gym.human.behaviour import (
-    EE_LINK,
-    HumanBehaviour,
-    as_float,
-    check_link,
-    link_point,
-    min_jerk,
-)
+from hrc_gym.human.behaviour import EE_LINK, HumanBehaviour, as_float, min_jerk
+from hrc_gym.human.behaviours_approach import Approach
 from hrc_gym.human.context import HandCommand, HumanContext, as_vec3
 from hrc_gym.human.spec import register
 
-__all__ = ["Approach", "Guide", "Handover"]
+__all__ = ["Guide", "Handover"]
 
 _Vec = tuple[float, float, float]
-_CONTACT_GOAL = -0.01  # m: contact mode aims 1 cm "inside" so that contact surely happens
-_ARRIVE_TOL = 1e-3  # m: stop_distance reached within this
-
-
-def _ramp(x: float) -> tuple[float, float]:
-    """Quintic 0->1 ramp on x in [0, 1] and its derivative d/dx (0 outside)."""
-    if x <= 0.0:
-        return 0.0, 0.0
-    if x >= 1.0:
-        return 1.0, 0.0
-    return x**3 * (10.0 - 15.0 * x + 6.0 * x * x), 30.0 * x * x * (1.0 - x) ** 2
-
-
-def _brake(x: float) -> tuple[float, float]:
-    """Speed factor sin(pi x / 2) on x in [0, 1] (1 beyond) and d/dx."""
-    if x <= 0.0:
-        return 0.0, 0.0
-    if x >= 1.0:
-        return 1.0, 0.0
-    return float(np.sin(0.5 * np.pi * x)), float(0.5 * np.pi * np.cos(0.5 * np.pi * x))
-
-
-@register
-class Approach(HumanBehaviour):
-    """Move toward ``link`` (a capsule name or ``"ee"``) at ``speed`` m/s, then stop and hold.
-
-    The goal is the closest point of the capsule's segment (or the TCP), recomputed
-    every step from ``ctx``. After ``start_time`` (s) the speed ramps up over
-    ``ramp_time`` s (quintic, so acceleration starts at 0) and, within a braking zone
-    of ``speed * ramp_time`` m before the goal, scales with sin(pi/2 x) of the
-    remaining fraction x (smooth, exponential final convergence).
-
-    ``stop_distance`` (m, hand-sphere surface to capsule surface; negative = press
-    into the link) -> hold once within 1 mm of it. ``None`` -> contact mode: aim 1 cm
-    past the surface (so contact happens at reduced speed) and hold the hand position
-    where any contact is first reported (``ctx.in_contact_with`` / ``contact_force > 0``)
-    or where the commanded surface distance reaches 0. ``done`` once holding.
-    """
-
-    name: ClassVar[str] = "approach"
-
-    def __init__(
-        self,
-        *,
-        link: str = EE_LINK,
-        speed: float = 0.5,
-        start_time: float = 0.0,
-        ramp_time: float = 0.2,
-        stop_distance: float | None = None,
-    ) -> None:
-        if not isinstance(link, str):
-            raise ValueError(f"Approach.link must be a link name (str), got {link!r}")
-        self.link = link
-        self.speed = as_float(speed, "Approach.speed", low=0.0, strict=True)
-        self.start_time = as_float(start_time, "Approach.start_time")
-        self.ramp_time = as_float(ramp_time, "Approach.ramp_time", low=0.0, strict=True)
-        self.stop_distance = (
-            None if stop_distance is None else as_float(stop_distance, "Approach.stop_distance")
-        )
-        self.contact = False  # True if it stopped because contact was reported
-
-    def reset(self, rng: np.random.Generator, ctx: HumanContext) -> None:
-        super().reset(rng, ctx)
-        check_link(self.link, ctx)
-        self._p_ref = self._p0.copy()
-        self._t_last = ctx.t
-        self._start = max(self.start_time, ctx.t)
-        self._hold: np.ndarray | None = None
-        self.contact = False
-
-    def _stop(self, p: np.ndarray) -> HandCommand:
-        self._hold = p.copy()
-        return HandCommand.hold(self._hold)
-
-    def command(self, ctx: HumanContext) -> HandCommand:
-        self._require_reset()
-        dt = max(ctx.t - self._t_last, 0.0)
-        self._t_last = ctx.t
-        if self._hold is not None:
-            return HandCommand.hold(self._hold)
-        if ctx.t < self._start:
-            return HandCommand.hold(self._p_ref)
-        contact_mode = self.stop_distance is None
-        if contact_mode and ctx.in_contact:
-            self.contact = True
-            return self._stop(ctx.p)
-        c, r = link_point(self.link, ctx, self._p_ref)
-        diff = c - self._p_ref
-        dist = float(np.linalg.norm(diff))
-        d = dist - r - ctx.r_h
-        rem = d - (_CONTACT_GOAL if contact_mode else self.stop_distance)
-        if dist < 1e-9 or (d <= 0.0 if contact_mode else rem <= _ARRIVE_TOL):
-            return self._stop(self._p_ref)
-        u = diff / dist
-        brake_len = self.speed * self.ramp_time
-        R, dR = _ramp((ctx.t - self._start) / self.ramp_time)
-        B, dB = _brake(rem / brake_len)
-        s = self.speed * R * B
-        self._p_ref = self._p_ref + u * min(s * dt, max(rem, 0.0))
-        ds = self.speed * (dR / self.ramp_time * B - R * dB * s / brake_len)
-        return HandCommand(p=self._p_ref, v=s * u, a=ds * u)
-
-    @property
-    def done(self) -> bool:
-        return getattr(self, "_hold", None) is not None
 
 
 def _gain(k: object, what: str) -> np.ndarray:
@@ -142,8 +32,20 @@ def _gain(k: object, what: str) -> np.ndarray:
     return g
 
 
+class _ReachForEE(Approach):
+    """The grasp's approach: contact mode toward the TCP point itself (radius 0). A grasp is a
+    deliberate reach: braking is relative to the TCP, 35 mm inside the gripper capsule, so the
+    hand meets the gripper at nearly ``approach_speed`` (an :class:`Approach` to ``"ee"``
+    brakes before the gripper's surface instead)."""
+
+    def _geometry(self, ctx: HumanContext) -> tuple:
+        e = ctx.ee_pos.copy()
+        return e, e, e, 0.0
+
+
 class _Grasp(HumanBehaviour):
-    """Approach the EE to contact, hold it, release, retract (shared by Guide, Handover).
+    """Reach for the EE to contact (:class:`_ReachForEE`), hold it, release, retract (shared
+    by Guide, Handover).
 
     While holding, the commanded hand position is ``ctx.ee_pos + offset`` with the
     world-frame hand-EE offset at grasp time, velocity ``ctx.ee_vel``, ``holding=True``.
@@ -161,7 +63,7 @@ class _Grasp(HumanBehaviour):
         retract_duration: float,
     ) -> None:
         cls = type(self).__name__
-        self._approach = Approach(
+        self._approach = _ReachForEE(
             link=EE_LINK, speed=approach_speed, start_time=start_time, ramp_time=ramp_time
         )
         self.approach_speed = self._approach.speed

@@ -182,10 +182,13 @@ def test_approach_contact_mode_stops_where_contact_reported():
 
 
 def test_approach_contact_mode_without_contact_stops_at_zero_distance():
+    """``"ee"``: heads for the TCP, stops where the hand meets the gripper capsule."""
     b = Approach(link="ee", speed=0.5)
     ts, cmds = run(b, 3.0, p0=(0.81, 0.6, -0.15))
     assert b.done and not b.contact
-    assert np.linalg.norm(cmds[-1].p - EE) - R_H == pytest.approx(0.0, abs=1e-3)
+    assert surface_dist(cmds[-1].p, "gripper") == pytest.approx(0.0, abs=1e-3)
+    off = cmds[-1].p - np.array([0.81, 0.6, -0.15])
+    np.testing.assert_allclose(np.cross(off, np.array(EE) - (0.81, 0.6, -0.15)), 0.0, atol=1e-12)  # on the line to the TCP
 
 
 def test_approach_unknown_link():
