@@ -81,6 +81,7 @@ BLOCKED = "/tmp/hrc_gym_test_not_a_dir"  # a file: nothing can be created below 
     (["render", "juggle"], ["scenario", "'juggle'", "Approach, HandGuide, PickPlace, Track"]),
     (["render", "approach", "--filter", "magic"], ["--filter", "'magic'", "'tvzcbf'"]),
     (["render", "approach", "--steps", "0"], ["--steps", ">= 1", "got 0"]),
+    (["render", "approach", "--seed", "-1"], ["--seed", ">= 0", "got -1"]),
     (["render", "approach", "--out", "ep.avi"], ["--out", "'.avi'", ".mp4, .gif"]),
     (["render", "approach", "--out", "ep"], ["--out", "'(none)'", ".mp4, .gif"]),
     (["render", "approach", "--out", BLOCKED + "/ep.mp4"], ["--out", "cannot write"]),
@@ -88,6 +89,7 @@ BLOCKED = "/tmp/hrc_gym_test_not_a_dir"  # a file: nothing can be created below 
     (["demo", "--speed", "0"], ["--speed", "> 0", "'0'"]),
     (["demo", "--speed", "nan"], ["--speed", "'nan'"]),
     (["demo", "--steps", "0"], ["--steps", ">= 1"]),
+    (["demo", "--seed", "1.5"], ["--seed", ">= 0", "'1.5'"]),
     (["demo", "--out", "demo.txt"], ["--out", "'.txt'", ".png, .jpg, .jpeg"]),
 ])
 def test_bad_arguments_are_usage_errors(argv, needles, capsys):
