@@ -64,7 +64,8 @@ def episodes(episodes, filter_name=None, solver=None):
     for sc in scenarios():
         for ep in range(episodes):
             ctrl = UnifiedTaskController(solver=solver)
-            kw = {} if filter_name is None else {"safety_filter": filter_name, "filter_kwargs": {"controller": ctrl, "solver": solver}}
+            kw = {} if filter_name is None else {"safety_filter": filter_name,
+                                                 "filter_kwargs": {"controller": ctrl, "solver": solver, "record_timing": True}}
             yield gym.make("hrc_gym/Track-v0", **kw, **sc), ctrl, ep
 
 
@@ -201,7 +202,8 @@ def replay(records, solver, objective, repeats=3):
     timed loop, nothing shared with the controller; ``repeats`` passes, times pooled."""
     stub = _Recorded()
     filt = _filter(gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf",
-                            filter_kwargs={"solver": solver, "objective": objective, "controller": stub}))
+                            filter_kwargs={"solver": solver, "objective": objective, "controller": stub,
+                                                           "record_timing": True}))
     times = {k: [] for k in PARTS}
     p99, passes = [], []
     for i in range(repeats + 1):  # pass 0 warms up (first calls) and is not counted
@@ -223,10 +225,10 @@ def replay(records, solver, objective, repeats=3):
     return out
 
 
-class _Recorded:
+class _Recorded(UnifiedTaskController):
     """Stands in for the controller: serves the recorded ``ControllerStep`` (objective "paper")."""
 
-    def __init__(self):
+    def __init__(self):  # noqa: D107 - no controller state: only .robot and .last are read
         from hrc_gym.robot import RobotModel
 
         self.robot, self.last = RobotModel(), None

@@ -45,7 +45,7 @@ def run_episode(env_id: str, filter_name: str, seed: int, max_steps: int | None 
     cls = scenario_class(env_id)
     ctrl = UnifiedTaskController(**getattr(cls, "CONTROLLER_KWARGS", {}))
     kwargs = {"render_mode": "rgb_array", "width": 480, "height": 360} if render else {}
-    env = gym.make(env_id, safety_filter=filter_name, filter_kwargs={"controller": ctrl}, **kwargs)
+    env = gym.make(env_id, safety_filter=filter_name, filter_kwargs={"controller": ctrl, "record_timing": True}, **kwargs)
     base = env.unwrapped
     _, info = env.reset(seed=seed)
     rec = EpisodeRecorder(

@@ -1,13 +1,15 @@
 """Registration of the hrc_gym ids, with argument checking.
 
 ``gym.make("hrc_gym/Track-v0", bogus=1)`` would otherwise fail with Python's bare
-``TypeError``; the entry points below name the bad argument and list the valid ones.
+``TypeError``; the entry point below names the bad argument and lists the valid ones. The
+ids are registered as Gymnasium registers its own envs (a string entry point plus JSON-able
+kwargs), so ``env.spec.to_json()`` round-trips.
 """
 from __future__ import annotations
 
 import importlib
 import inspect
-from functools import partial
+from collections.abc import Mapping
 
 import gymnasium as gym
 
@@ -38,21 +40,21 @@ def check_kwargs(cls: type, env_id: str, kwargs: dict) -> None:
             raise UnknownNameError(f"argument of {env_id}", key, valid)
 
 
-def _make(cls: type, env_id: str, safety_filter: str | None, filter_kwargs: dict | None, kwargs: dict):
+def _make(cls: type, env_id: str, safety_filter: str | None, filter_kwargs: Mapping | None, kwargs: dict):
     check_kwargs(cls, env_id, kwargs)
-    env = cls(**kwargs)
+    if filter_kwargs is not None and not isinstance(filter_kwargs, Mapping):
+        raise ValueError(f"filter_kwargs must be a mapping (dict) of the filter's arguments, got {filter_kwargs!r}")
     if safety_filter is None:
         if filter_kwargs:
             raise ValueError("filter_kwargs given without safety_filter")
-        return env
+        return cls(**kwargs)
     from hrc_gym.wrappers import get_filter
 
-    wrapper = get_filter(safety_filter)
+    wrapper = get_filter(safety_filter)  # an unknown name fails before the env is built
     fkw = dict(filter_kwargs or {})
-    if "body_region" in kwargs and "body_region" in keywords(wrapper):
-        fkw.setdefault("body_region", kwargs["body_region"])
     check_kwargs(wrapper, f"the {safety_filter!r} filter", fkw)
-    return wrapper(env, **fkw)
+    env = cls(**kwargs)
+    return wrapper(env, **fkw)  # the filter takes the env's body_region (a different one is an error)
 
 
 # id -> (module:class, max_episode_steps)
@@ -74,23 +76,31 @@ def scenario_class(env_id: str) -> type:
 def make_scenario(
     env_id: str,
     safety_filter: str | None = None,
-    filter_kwargs: dict | None = None,
+    filter_kwargs: Mapping | None = None,
     sensing_latency: int = 0,
     sensing_noise: float = 0.0,
     **kwargs,
 ):
-    """Entry point of every id: the scenario env, wrapped in ``safety_filter`` if given, whose
-    human tracker has ``sensing_latency`` (steps) and ``sensing_noise`` (m)."""
-    if safety_filter is None and (sensing_latency or sensing_noise):
-        raise ValueError("sensing_latency/sensing_noise model the filter's tracker: give safety_filter too")
-    if safety_filter is not None and (sensing_latency or sensing_noise):
+    """Entry point of every id (``entry_point="hrc_gym.registration:make_scenario"``, with
+    ``env_id`` in the spec's kwargs, so ``env.spec.to_json()`` works): the scenario env, wrapped
+    in ``safety_filter`` if given, whose human tracker has ``sensing_latency`` (steps) and
+    ``sensing_noise`` (m). ``kwargs`` are the scenario's arguments."""
+    cls = scenario_class(env_id)
+    if sensing_latency or sensing_noise:
+        if safety_filter is None:
+            raise ValueError("sensing_latency/sensing_noise model the filter's tracker: give safety_filter too")
+        if isinstance(filter_kwargs, Mapping) and filter_kwargs.get("tracker") is not None:
+            raise ValueError("sensing_latency/sensing_noise and filter_kwargs['tracker'] both set the filter's "
+                             "human tracker: give one (HumanTracker(latency_steps=..., position_noise=...))")
         from hrc_gym.wrappers import HumanTracker
 
-        filter_kwargs = {**(filter_kwargs or {}), "tracker": HumanTracker(latency_steps=sensing_latency, position_noise=sensing_noise)}
-    return _make(scenario_class(env_id), env_id, safety_filter, filter_kwargs, kwargs)
+        tracker = HumanTracker(latency_steps=sensing_latency, position_noise=sensing_noise)
+        filter_kwargs = {**(filter_kwargs if isinstance(filter_kwargs, Mapping) else {}), "tracker": tracker}
+    return _make(cls, env_id, safety_filter, filter_kwargs, kwargs)
 
 
 def register_envs() -> None:
     for env_id, (_, steps) in SCENARIOS.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=partial(make_scenario, env_id), max_episode_steps=steps)
+            gym.register(id=env_id, entry_point="hrc_gym.registration:make_scenario", kwargs={"env_id": env_id},
+                         max_episode_steps=steps)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["as_float"]
+__all__ = ["as_float", "as_vector"]
 
 
 def as_float(x: object, what: str, *, low: float | None = None, strict: bool = False) -> float:
@@ -17,3 +17,22 @@ def as_float(x: object, what: str, *, low: float | None = None, strict: bool = F
     if low is not None and (val <= low if strict else val < low):
         raise ValueError(f"{what} must be {'>' if strict else '>='} {low}, got {val}")
     return val
+
+
+def as_vector(x: object, n: int, what: str, item: str = "entries") -> np.ndarray:
+    """A new finite float64 array of shape ``(n,)``, else ValueError naming ``what``.
+    Bool, complex and non-numeric input is refused (not cast)."""
+    try:
+        raw = np.asarray(x)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{what} must be an array of {n} floats, got {x!r}") from exc
+    if raw.dtype.kind not in "iuf":
+        kind = {"b": "bool", "c": "complex"}.get(raw.dtype.kind, str(raw.dtype))
+        raise ValueError(f"{what} must be an array of {n} real floats, got dtype {kind}: {x!r}")
+    if raw.shape != (n,):
+        raise ValueError(f"{what} must have shape ({n},), got shape {raw.shape}")
+    v = np.array(raw, dtype=np.float64)
+    bad = np.flatnonzero(~np.isfinite(v))
+    if bad.size:
+        raise ValueError(f"{what} must be finite; {item} {bad.tolist()} are {v[bad].tolist()}")
+    return v

@@ -9,7 +9,6 @@ user manual.
 """
 from __future__ import annotations
 
-from types import MappingProxyType
 from typing import Any, Callable
 
 import mujoco
@@ -20,6 +19,9 @@ from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
 from hrc_gym._trusted import trusted
 from hrc_gym.assets import asset_path
+from hrc_gym.envs.arguments import (
+    ACTION_SCALES, as_point, as_positive_int, check_camera, check_choice, check_hand_start, check_physics,
+    check_reset_options, check_trajectory, divergence, warning_counts)
 from hrc_gym.control.gripper import GripperLogic
 from hrc_gym.control.trajectory import TaskReference
 from hrc_gym.envs.contact_model import HandContactModel
@@ -29,6 +31,7 @@ from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.human import HandCommand, HandDrive, HumanBehaviour, HumanContext, make_behaviour
 from hrc_gym.robot import names
 from hrc_gym.safety.body_regions import BodyRegion, get_region
+from hrc_gym.validate import as_vector
 
 # Observation layout: (name, size, unit). The env docstrings document the same table.
 OBS_LAYOUT: tuple[tuple[str, int, str], ...] = (
@@ -78,20 +81,22 @@ class HRCEnv(MujocoEnv):
         hand_start_noise: float = 0.02,
         hand_drive: HandDrive | None = None,
         contact_damping_ratio: float = 0.05,
+        action_scale: str = "torque",
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
         camera_name: str = "side",
     ):
-        if not (np.isfinite(physics_dt) and physics_dt > 0 and np.isfinite(control_dt) and control_dt > 0):
-            raise ValueError(f"control_dt and physics_dt must be positive, got {control_dt}, {physics_dt}")
-        frame_skip = int(round(control_dt / physics_dt))
-        if frame_skip < 1 or abs(frame_skip * physics_dt - control_dt) > 1e-9:
-            raise ValueError(f"control_dt={control_dt} must be a whole multiple of physics_dt={physics_dt}")
+        control_dt, physics_dt, frame_skip, reset_noise_scale, hand_start_noise, contact_damping_ratio = check_physics(
+            control_dt, physics_dt, reset_noise_scale, hand_start_noise, contact_damping_ratio)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: {self.metadata['render_modes']}")
+        width, height = as_positive_int(width, "width"), as_positive_int(height, "height")
+        self.action_scale = check_choice(action_scale, "action_scale", ACTION_SCALES)
+        check_trajectory(trajectory)
         self.metadata = {**type(self).metadata, "render_fps": int(round(1.0 / control_dt))}
         self._physics_dt = float(physics_dt)
+        self._camera_name = camera_name
         self.region = body_region if isinstance(body_region, BodyRegion) else get_region(body_region)
         super().__init__(
             str(asset_path("scene.xml")),
@@ -102,20 +107,24 @@ class HRCEnv(MujocoEnv):
             height=height,
             camera_name=camera_name,
         )
+        check_camera(self.model, camera_name)
         self.ix = SceneIndex(self.model)
-        tau_max = self.model.actuator_ctrlrange[self.ix.arm_act, 1].astype(np.float32)
-        self.action_space = spaces.Box(-tau_max, tau_max, dtype=np.float32)
+        # float64 (like the observation): RescaleAction & co. then warn of no lost precision.
+        self.tau_max = self.model.actuator_ctrlrange[self.ix.arm_act, 1].astype(np.float64)
+        one = np.ones(6)
+        self.action_space = (spaces.Box(-one, one, dtype=np.float64) if self.action_scale == "normalized"
+                             else spaces.Box(-self.tau_max, self.tau_max, dtype=np.float64))
         self.capsule_names = names.CAPSULES
         self.trajectory = self.default_trajectory() if trajectory is None else trajectory
         # human=None: the scenario's own (seeded, randomised) behaviour, drawn at every reset.
         self._human_spec = human
         self.behaviour: HumanBehaviour | None = make_behaviour(human) if human is not None else None  # drawn at reset
         self.home_qpos = np.asarray(self.HOME_QPOS, dtype=float).copy()
-        self.hand_start = np.asarray(self.HAND_START if hand_start is None else hand_start, dtype=float).copy()
-        if self.home_qpos.shape != (6,) or self.hand_start.shape != (3,):
-            raise ValueError("home_qpos must have shape (6,) and hand_start shape (3,)")
-        self.reset_noise_scale = float(reset_noise_scale)
-        self.hand_start_noise = float(hand_start_noise)
+        self.hand_start = as_point(self.HAND_START if hand_start is None else hand_start, "hand_start")
+        if self.home_qpos.shape != (6,):
+            raise ValueError("home_qpos must have shape (6,)")
+        self.reset_noise_scale = reset_noise_scale
+        self.hand_start_noise = hand_start_noise
         # Body region: the hand sphere's mass is the region's effective mass m_h.
         hb = self.ix.hand_body
         scale = self.region.m_h / float(self.model.body_mass[hb])
@@ -123,7 +132,8 @@ class HRCEnv(MujocoEnv):
         self.model.body_inertia[hb] *= scale
         self.drive = hand_drive if hand_drive is not None else HandDrive(m_h=self.region.m_h)
         self.contact = HandContactModel(self.model, self.data, self.ix, k=self.region.k, zeta=contact_damping_ratio)
-        self._radii = MappingProxyType(dict(zip(names.CAPSULES, self.ix.capsule_radii.tolist())))
+        check_hand_start(self.model, self.data, self.ix, self.home_qpos, self.hand_start, self.contact.r_h)
+        self._radii = dict(zip(names.CAPSULES, self.ix.capsule_radii.tolist()))  # a plain dict: picklable (HumanContext copies nothing)
         self.grasp = GraspAssist(self.model, self.data, self.ix)
         self.monitor = SafetyMonitor(self.region)
         self.gripper = GripperLogic()
@@ -134,6 +144,24 @@ class HRCEnv(MujocoEnv):
         self._vel6 = np.zeros(6)
         self._meas = self._zero_measurement()
         self._cmd = HandCommand(p=self.hand_start, v=np.zeros(3), a=np.zeros(3))
+        self._diverged = ""
+        self._warnings = warning_counts(self.data)
+
+    # ------------------------------------------------------------------ pickling
+    def __getstate__(self):
+        """Everything but the renderer (it holds OpenGL contexts); rebuilt unopened on load,
+        so a pickled or deep-copied env continues identically (same obs, reward, info)."""
+        state = self.__dict__.copy()
+        r = state.pop("mujoco_renderer")
+        state["_renderer_args"] = (r.default_cam_config, r.width, r.height, r.max_geom, r.camera_id, r._vopt)
+        return state
+
+    def __setstate__(self, state):
+        from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
+
+        cam, width, height, max_geom, camera_id, vopt = state.pop("_renderer_args")
+        self.__dict__.update(state)
+        self.mujoco_renderer = MujocoRenderer(self.model, self.data, cam, width, height, max_geom, camera_id, None, vopt)
 
     # ------------------------------------------------------------------ scenario hooks
     def default_trajectory(self) -> Callable[[float], TaskReference]:
@@ -164,16 +192,13 @@ class HRCEnv(MujocoEnv):
         return {"contact_forces": np.zeros(K), "F_h": np.zeros(3), "T_h": np.zeros(3), "u": 0.0}
 
     def _check_action(self, action) -> np.ndarray:
-        try:
-            tau = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"action must be an array of 6 joint torques (N m), got {action!r}") from exc
-        if tau.shape != (6,):
-            raise ValueError(f"action must have shape (6,) (joint torques, N m), got shape {tau.shape}")
-        bad = np.flatnonzero(~np.isfinite(tau))
-        if bad.size:
-            raise ValueError(f"action must be finite; joints {bad.tolist()} are {tau[bad].tolist()}")
-        return np.clip(tau, self.action_space.low, self.action_space.high)
+        """The action as joint torques (N m), clipped to the limits; ``action_scale="normalized"``
+        maps [-1, 1] to ``±tau_max``."""
+        what = "action (normalized joint torques in [-1, 1])" if self.action_scale == "normalized" else "action (joint torques, N m)"
+        a = as_vector(action, 6, what, "joints")
+        if self.action_scale == "normalized":
+            return np.clip(a, -1.0, 1.0) * self.tau_max
+        return np.clip(a, -self.tau_max, self.tau_max)
 
     def _ee_velocity(self) -> np.ndarray:
         mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.ix.ee_site, self._vel6, 0)
@@ -206,8 +231,10 @@ class HRCEnv(MujocoEnv):
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        check_reset_options(options)
         super(MujocoEnv, self).reset(seed=seed)
         mujoco.mj_resetData(self.model, self.data)
+        self._diverged = ""
         rng = self.np_random
         ix, d = self.ix, self.data
         d.qpos[ix.arm_qpos] = self.home_qpos + rng.uniform(-1, 1, 6) * self.reset_noise_scale
@@ -229,13 +256,17 @@ class HRCEnv(MujocoEnv):
         self._meas = self._zero_measurement()
         self.behaviour.reset(human_rng, self._human_context())
         self._cmd = HandCommand(p=d.qpos[ix.hand_qpos], v=np.zeros(3), a=np.zeros(3))
+        self._warnings = warning_counts(d)
+        self._diverged = divergence(d, self._warnings)
         if self.render_mode == "human":
             self.render()
-        return self._get_obs(ref), self._get_info(ref, diverged=False)
+        return self._get_obs(ref), self._get_info(ref, diverged=self._diverged)
 
     def step(self, action):
         if self.behaviour is None:
             raise ResetNeeded("call reset() before step(): the scenario's human is drawn at reset")
+        if self._diverged:
+            raise ResetNeeded(f"the simulation diverged ({self._diverged}): call reset()")
         tau = self._check_action(action)
         model, d, ix = self.model, self.data, self.ix
         ref = self.trajectory(self.task_time)
@@ -273,6 +304,9 @@ class HRCEnv(MujocoEnv):
             d.xfrc_applied[ix.hand_body, :3] = f_hand
             self.contact.update(near)
             mujoco.mj_step(model, d)
+            self._diverged = divergence(d, self._warnings)
+            if self._diverged:
+                break  # end the episode here, not from MuJoCo's auto-reset state
             if near.size == 0:
                 continue  # no capsule within reach of the hand this control step: no contact
             per_cap, F_s, T_s = self.contact.measure()
@@ -287,14 +321,14 @@ class HRCEnv(MujocoEnv):
         if not self._paused:
             self.task_time += self.dt  # the schedule waits while the human physically interacts
         self._meas = {"contact_forces": peak, "F_h": F_h, "T_h": T_h, "u": u}
-        diverged = not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
+        diverged = self._diverged
         ref_next = self.trajectory(self.task_time)
         obs = self._get_obs(ref_next)
         reward = self._reward(ref_next)
         info = self._get_info(ref_next, diverged=diverged)
         if self.render_mode == "human":
             self.render()
-        return obs, reward, diverged, False, info
+        return obs, reward, bool(diverged), False, info
 
     # ------------------------------------------------------------------ outputs
     def _reward(self, ref: TaskReference) -> float:
@@ -324,7 +358,7 @@ class HRCEnv(MujocoEnv):
         )
         return np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
 
-    def _get_info(self, ref: TaskReference, diverged: bool) -> dict[str, Any]:
+    def _get_info(self, ref: TaskReference, diverged: str) -> dict[str, Any]:
         d, ix = self.data, self.ix
         forces = self._meas["contact_forces"]
         safety = self.monitor.evaluate(self.model, d, ix, self.contact.r_h, forces)
@@ -361,5 +395,5 @@ class HRCEnv(MujocoEnv):
             "holding_block": self.grasp.holding,
             "block_in_hand": self.grasp.in_hand is not None,
             "payload": self.grasp.payload,
-            "diverged": bool(diverged),
+            "diverged": diverged,  # "" or the reason the simulation diverged
         }

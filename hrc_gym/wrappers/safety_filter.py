@@ -14,7 +14,17 @@ safety rows. The objective (``objective=``):
 * ``"auto"`` (default) — ``"paper"`` when ``controller`` is given and the action is its
   latest output, else ``"task"``.
 
-With no active row, ``"task"``/``"joint"`` return ``τ_nom`` unchanged.
+A nominal torque outside the torque box is first clipped per joint to the limits
+(``τ_nom ← clip(τ_nom, -tau_max, tau_max)``), then filtered: the clipped nominal is the
+minimiser of every objective without the safety rows, so with no active row it passes
+bit-unchanged, and a filter only ever changes a torque to keep a safety row. A filter with
+no safety rows (``"none"``, method I) solves no QP: ``τ`` is the clipped nominal, nothing
+else (with the controller as nominal, the controller's own eq. (33) optimum).
+``info["tau_nominal"]`` is a copy of the nominal as given (before clipping).
+
+With ``action_scale="normalized"`` on the env, the wrapper's action is the normalized
+nominal in [-1, 1] (mapped to ``±tau_max``); ``info["tau_nominal"]``, ``info["tau"]`` and
+:meth:`SafetyFilter.filter_torque` stay in N m.
 
 State comes from the model it was given (``robot=``) applied to the env's measurements
 in ``info`` (``q``, ``qd``, ``F_h``, ``T_h``); the human from a :class:`HumanTracker`
@@ -30,11 +40,13 @@ came from: ``"hint"`` = the nominal torque, no row active; ``"warm"`` = the last
 active set, ``"corrected"`` = up to four corrections of it, each certified by its KKT
 conditions; ``"solver"``; ``"relaxed"``; ``"fallback"``; :data:`hrc_gym.safety.qp.STAGES`),
 ``filter_objective``,
-``filter_slack`` (max row violation of the returned τ), ``filter_solve_time``,
-``filter_time`` and its parts ``filter_time_model``, ``filter_time_rows``,
-``filter_time_solve`` (s), ``tau_nominal``, ``tau``, ``filter_correction``
+``filter_slack`` (max row violation of the returned τ), ``tau_nominal``, ``tau``, ``filter_correction``
 (``‖τ - τ_nom‖``), ``filter_active`` (labels of the rows at their bound),
-``filter_message``, and the set's barrier quantities ``barrier_*``.
+``filter_message``, and the set's barrier quantities ``barrier_*``. Every field is a
+function of the seed and the actions (Gymnasium's ``check_env`` checks this) and a new
+object each step. Wall-clock timings are opt-in, ``record_timing=True`` (``hrc-gym bench``
+turns it on): ``filter_solve_time``, ``filter_time`` and its parts ``filter_time_model``,
+``filter_time_rows``, ``filter_time_solve`` (s).
 """
 from __future__ import annotations
 
@@ -46,11 +58,13 @@ import gymnasium as gym
 import numpy as np
 
 from hrc_gym.errors import UnknownNameError
+from hrc_gym.control.unified import UnifiedTaskController
 from hrc_gym.robot import RobotModel
 from hrc_gym.safety.assemble import distance_to, task_distance
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
-from hrc_gym.safety.qp import QPProblem, QPSolver
+from hrc_gym.safety.qp import QPProblem, QPResult, QPSolver
+from hrc_gym.validate import as_vector
 from hrc_gym.wrappers.tracker import HumanTracker
 
 OBJECTIVES = ("auto", "paper", "task", "joint")
@@ -78,6 +92,7 @@ class FilterOptions(TypedDict, total=False):
     tracker: HumanTracker | None
     solver: str | None
     joint_weight: np.ndarray | None
+    record_timing: bool
 
 
 class SafetyFilter(gym.Wrapper):
@@ -93,12 +108,23 @@ class SafetyFilter(gym.Wrapper):
         tracker: HumanTracker | None = None,
         solver: str | None = None,
         joint_weight: np.ndarray | None = None,
+        record_timing: bool = False,
     ):
         super().__init__(env)
         if objective not in OBJECTIVES:
             raise UnknownNameError("filter objective", objective, OBJECTIVES)
         if objective == "paper" and controller is None:
             raise ValueError("objective='paper' needs controller=UnifiedTaskController(...)")
+        if controller is not None and not isinstance(controller, UnifiedTaskController):
+            raise ValueError(f"controller must be a UnifiedTaskController, got {type(controller).__name__}")
+        if not isinstance(record_timing, bool):
+            raise ValueError(f"record_timing must be a bool, got {record_timing!r}")
+        self.record_timing = record_timing
+        # The env's action scale: "normalized" maps the wrapper's [-1, 1] action to ±tau_max.
+        self._scale = getattr(env.unwrapped, "tau_max", None) if getattr(env.unwrapped, "action_scale", "torque") == "normalized" else None
+        if self._scale is not None and controller is not None:
+            raise ValueError("controller= outputs torques (N m) but the env has action_scale='normalized': "
+                             "use action_scale='torque' with the controller")
         self.controller = controller
         self.objective = objective
         self.robot = robot if robot is not None else (controller.robot if controller is not None else RobotModel())
@@ -129,18 +155,14 @@ class SafetyFilter(gym.Wrapper):
         return obs, info
 
     def _check_action(self, action) -> np.ndarray:
-        try:
-            tau = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"nominal torque must be an array of {self.robot.n} floats (N m), got {action!r}") from exc
-        if tau.shape != (self.robot.n,):
-            raise ValueError(f"nominal torque must have shape ({self.robot.n},), got {tau.shape}")
-        if not np.all(np.isfinite(tau)):
-            raise ValueError(f"nominal torque must be finite, got {tau}")
-        return tau
+        if self._scale is not None:
+            a = as_vector(action, self.robot.n, "nominal action (normalized torques in [-1, 1])", "joints")
+            return np.clip(a, -1.0, 1.0) * self._scale
+        return as_vector(action, self.robot.n, "nominal torque (N m)", "joints")
 
-    def _objective(self, tau_nom: np.ndarray, ctx: SafetyContext) -> tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(mode, P, q, A_eq, b_eq)`` of eq. (30) without the safety rows."""
+    def _objective(self, tau_nom: np.ndarray, tau_c: np.ndarray, ctx: SafetyContext) -> tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(mode, P, q, A_eq, b_eq)`` of eq. (30) without the safety rows; ``tau_c`` is the
+        nominal ``tau_nom`` clipped to the box (the distances are measured to it)."""
         mode = self.objective
         last = self.controller.last if self.controller is not None else None
         is_last = last is not None and last.tau.tobytes() == tau_nom.tobytes()  # bitwise: it is that output
@@ -152,9 +174,9 @@ class SafetyFilter(gym.Wrapper):
             pb = last.problem  # eq. (33): ‖A_t τ + a_t‖² and T_c, the controller's own QP
             return mode, pb.P, pb.q, pb.A, pb.b
         if mode == "task":
-            P, q = task_distance(ctx.robot.J_v, ctx.robot.J_w, ctx.Minv, tau_nom, TASK_RHO)
+            P, q = task_distance(ctx.robot.J_v, ctx.robot.J_w, ctx.Minv, tau_c, TASK_RHO)
         else:
-            P, q = distance_to(tau_nom, self.W)
+            P, q = distance_to(tau_c, self.W)
         return mode, P, q, self._no_rows, self._no_rhs
 
     def _brake(self, s) -> np.ndarray:
@@ -171,12 +193,16 @@ class SafetyFilter(gym.Wrapper):
         t1 = time.perf_counter()
         rows = self.safety_rows(ctx)
         t2 = time.perf_counter()
-        mode, P, q, A_eq, b_eq = self._objective(tau_nom, ctx)
+        tau_c = np.clip(tau_nom, self._lb, self._ub)  # clip first, then filter (module docstring)
+        mode, P, q, A_eq, b_eq = self._objective(tau_nom, tau_c, ctx)
         # Eq. (30): G = -A_s, h = a_s (rows A_s τ + a_s >= 0); Rows hold float64 arrays.
         prob = QPProblem.trusted(P, q, -rows.A, rows.a, A_eq, b_eq, self._lb, self._ub)
-        # The nominal torque minimises the objective without the safety rows (exactly, for
-        # "task"/"joint"; for "paper" it is the controller's eq. (33) optimum): stage 0 hint.
-        res = self.qp.solve(prob, fallback=lambda: self._brake(s), hint=tau_nom)
+        if rows.a.shape[0] == 0:
+            res = self._unfiltered(prob, tau_c)  # method I: no QP, the clipped nominal
+        else:
+            # The clipped nominal minimises the objective without the safety rows (exactly, for
+            # "task"/"joint"; for "paper" it is the controller's eq. (33) optimum): stage 0 hint.
+            res = self.qp.solve(prob, fallback=lambda: self._brake(s), hint=tau_c)
         t3 = time.perf_counter()
         self.last_problem, self.last_result = prob, res
         tau = res.x
@@ -188,26 +214,31 @@ class SafetyFilter(gym.Wrapper):
             "filter_objective": mode,
             "filter_slack": float(res.slack.max()) if res.slack.size else 0.0,
             "filter_message": res.message,
-            "filter_solve_time": res.solve_time,
-            "filter_time_model": t1 - t0,
-            "filter_time_rows": t2 - t1,
-            "filter_time_solve": t3 - t2,
-            "filter_time": t3 - t0,
-            "tau_nominal": tau_nom,
+            "tau_nominal": tau_nom.copy(),
             "tau": tau.copy(),
             "filter_correction": math.sqrt(dtau @ dtau),
             "filter_active": _active(rows.labels, res.residual),
         }
+        if self.record_timing:
+            fields.update(filter_solve_time=res.solve_time, filter_time_model=t1 - t0, filter_time_rows=t2 - t1,
+                          filter_time_solve=t3 - t2, filter_time=t3 - t0)
         for k, v in rows.info.items():
             if k in _BARRIER_KEYS:
-                fields[_BARRIER_KEYS[k]] = v
+                fields[_BARRIER_KEYS[k]] = np.array(v, copy=True) if isinstance(v, np.ndarray) else v
         return fields
+
+    def _unfiltered(self, prob: QPProblem, tau_c: np.ndarray) -> QPResult:
+        """No safety row: the clipped nominal, exactly (it minimises every objective in the box)."""
+        eq = float(np.max(np.abs(prob.A @ tau_c - prob.b))) if prob.b.size else 0.0
+        return QPResult(x=tau_c.copy(), status="optimal", slack=np.zeros(0), eq_residual=eq, residual=np.zeros(0),
+                        solve_time=0.0, solver="none", message="", stage="hint")
 
     def step(self, action):
         if self._info is None:
             raise gym.error.ResetNeeded("call reset() before step()")
         fields = self.filter_torque(self._check_action(action), self._info)
-        obs, reward, terminated, truncated, info = self.env.step(fields["tau"])
+        tau = fields["tau"] if self._scale is None else fields["tau"] / self._scale
+        obs, reward, terminated, truncated, info = self.env.step(tau)
         info.update(fields)
         self._info = info
         return obs, reward, terminated, truncated, info
