@@ -113,8 +113,10 @@ def _capsule_xml(body: int, indent: str) -> str:
     for name, b, pa, pb, r in CAPSULES:
         if b != body:
             continue
+        # The gripper capsule encloses the fingers: drawn translucent so that they show.
+        rgba = ' rgba="0.55 0.6 0.7 0.3"' if name == "gripper" else ""
         out.append(
-            f'{indent}<geom name="{name}_capsule" class="capsule" fromto="{_fmt(pa)} {_fmt(pb)}" size="{r}"/>'
+            f'{indent}<geom name="{name}_capsule" class="capsule" fromto="{_fmt(pa)} {_fmt(pb)}" size="{r}"{rgba}/>'
         )
         out.append(f'{indent}<site name="{name}_a" class="capsule_end" pos="{_fmt(pa)}" size="{r}"/>')
         out.append(f'{indent}<site name="{name}_b" class="capsule_end" pos="{_fmt(pb)}" size="{r}"/>')

@@ -11,6 +11,7 @@
     <headlight ambient="0.4 0.4 0.4" diffuse="0.6 0.6 0.6"/>
   </visual>
   <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.62 0.7" rgb2="0.15 0.17 0.2" width="256" height="256"/>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.25 0.28 0.32" rgb2="0.3 0.33 0.37" width="512" height="512"/>
     <material name="floor" texture="grid" texrepeat="8 8"/>
     <material name="wood" rgba="0.72 0.55 0.38 1"/>
@@ -18,7 +19,11 @@
   </asset>
   <worldbody>
     <light name="top" pos="0.4 0 2.0" dir="0 0 -1"/>
-    <camera name="side" pos="1.6 -1.2 0.9" xyaxes="0.6 0.8 0 -0.25 0.19 0.95"/>
+    <!-- Cameras (documented in the env manual, hrc_gym/envs/manual.py): "side" frames the work cell
+         (table, robot, the hand's workspace); "contact" follows the gripper, where most hand-robot
+         contacts happen; "front" looks along -x at the robot. -->
+    <camera name="side" pos="1.45 -1.0 0.85" xyaxes="0.674 0.738 0 -0.284 0.260 0.923" fovy="50"/>
+    <camera name="contact" mode="targetbody" target="gripper" pos="0.95 -0.5 0.5" fovy="40"/>
     <camera name="front" pos="1.9 0 0.7" xyaxes="0 1 0 -0.3 0 0.95"/>
     <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.75" material="floor" contype="0" conaffinity="0"/>
     <geom name="table" type="box" size="0.5 0.75 0.02" pos="0.35 0 -0.02" material="wood" contype="2" conaffinity="2" friction="0.8 0.01 0.001"/>

@@ -63,7 +63,7 @@
                 <geom name="wrist_3_capsule" class="capsule" fromto="0 0 -0.02 0 0 0.0996" size="0.045"/>
                 <site name="wrist_3_a" class="capsule_end" pos="0 0 -0.02" size="0.045"/>
                 <site name="wrist_3_b" class="capsule_end" pos="0 0 0.0996" size="0.045"/>
-                <geom name="gripper_capsule" class="capsule" fromto="0 0 0.1196 0 0 0.2296" size="0.05"/>
+                <geom name="gripper_capsule" class="capsule" fromto="0 0 0.1196 0 0 0.2296" size="0.05" rgba="0.55 0.6 0.7 0.3"/>
                 <site name="gripper_a" class="capsule_end" pos="0 0 0.1196" size="0.05"/>
                 <site name="gripper_b" class="capsule_end" pos="0 0 0.2296" size="0.05"/>
                 <site name="flange" pos="0 0 0.0996" size="0.01" group="4"/>

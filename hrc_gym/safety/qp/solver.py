@@ -213,6 +213,14 @@ def _max(v) -> float:
     return e if math.isfinite(e) else math.inf
 
 
+def _backend(solver: str, regularization: float):
+    if solver == "clarabel":
+        return ClarabelBackend()
+    if solver == "daqp":
+        return DaqpBackend()
+    return QpsolversBackend(solver.split(":", 1)[1], regularization)
+
+
 class QPSolver:
     """Solve eq. (30) with verification, relaxation and fallback (see module docstring)."""
 
@@ -226,12 +234,7 @@ class QPSolver:
         self._guess: tuple[np.ndarray, np.ndarray] | None = None  # active set of the last solve
         self._warm_first = False  # try it before the hint (it won last time)
         self._no_guess = (np.zeros(0, dtype=np.int64), np.zeros(self.n, dtype=np.int8))
-        if self.solver == "clarabel":
-            self._backend = ClarabelBackend()
-        elif self.solver == "daqp":
-            self._backend = DaqpBackend()
-        else:
-            self._backend = QpsolversBackend(self.solver.split(":", 1)[1], self.regularization)
+        self._backend = _backend(self.solver, self.regularization)
         if (self.solver, self.n) not in _WARM:
             self.warm_up()
 
@@ -257,11 +260,17 @@ class QPSolver:
     def __repr__(self) -> str:
         return f"QPSolver({self.solver!r}, n={self.n}, tol={self.tol})"
 
-    def __deepcopy__(self, memo) -> "QPSolver":
-        # Backends hold solver handles (not copyable); a copy is a fresh solver with the same
-        # settings (gymnasium deep-copies env kwargs for env.spec).
-        return QPSolver(self.solver, n=self.n, tol=self.tol, relax_weight=self.relax_weight,
-                        regularization=self.regularization, shortcut=self.shortcut)
+    def __getstate__(self) -> dict:
+        # Backends may hold solver handles (not picklable) but no state between calls: a copy
+        # (pickle, deepcopy; gymnasium deep-copies env kwargs for env.spec) builds its own and
+        # keeps the remembered active set, so it continues with the same stages and results.
+        state = self.__dict__.copy()
+        del state["_backend"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._backend = _backend(self.solver, self.regularization)
 
     def reset(self) -> None:
         """Forget the remembered active set (stage 0); call between unrelated problems
