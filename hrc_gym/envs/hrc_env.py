@@ -26,6 +26,7 @@ from hrc_gym.control.gripper import GripperLogic
 from hrc_gym.control.trajectory import TaskReference
 from hrc_gym.envs.contact_model import HandContactModel
 from hrc_gym.envs.grasp import GraspAssist
+from hrc_gym.envs.pickling import PicklableRenderer
 from hrc_gym.envs.safety_monitor import SafetyMonitor
 from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.human import HandCommand, HandDrive, HumanBehaviour, HumanContext, make_behaviour
@@ -59,7 +60,7 @@ RESUME_FORCE = 0.3
 BehaviourSpec = HumanBehaviour | str | tuple | dict | Callable
 
 
-class HRCEnv(MujocoEnv):
+class HRCEnv(PicklableRenderer, MujocoEnv):
     """Base class; see :class:`hrc_gym.envs.track.TrackEnv` for the user manual."""
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 100}
@@ -96,7 +97,6 @@ class HRCEnv(MujocoEnv):
         check_trajectory(trajectory)
         self.metadata = {**type(self).metadata, "render_fps": int(round(1.0 / control_dt))}
         self._physics_dt = float(physics_dt)
-        self._camera_name = camera_name
         self.region = body_region if isinstance(body_region, BodyRegion) else get_region(body_region)
         super().__init__(
             str(asset_path("scene.xml")),
@@ -146,22 +146,6 @@ class HRCEnv(MujocoEnv):
         self._cmd = HandCommand(p=self.hand_start, v=np.zeros(3), a=np.zeros(3))
         self._diverged = ""
         self._warnings = warning_counts(self.data)
-
-    # ------------------------------------------------------------------ pickling
-    def __getstate__(self):
-        """Everything but the renderer (it holds OpenGL contexts); rebuilt unopened on load,
-        so a pickled or deep-copied env continues identically (same obs, reward, info)."""
-        state = self.__dict__.copy()
-        r = state.pop("mujoco_renderer")
-        state["_renderer_args"] = (r.default_cam_config, r.width, r.height, r.max_geom, r.camera_id, r._vopt)
-        return state
-
-    def __setstate__(self, state):
-        from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
-
-        cam, width, height, max_geom, camera_id, vopt = state.pop("_renderer_args")
-        self.__dict__.update(state)
-        self.mujoco_renderer = MujocoRenderer(self.model, self.data, cam, width, height, max_geom, camera_id, None, vopt)
 
     # ------------------------------------------------------------------ scenario hooks
     def default_trajectory(self) -> Callable[[float], TaskReference]:
@@ -234,7 +218,6 @@ class HRCEnv(MujocoEnv):
         check_reset_options(options)
         super(MujocoEnv, self).reset(seed=seed)
         mujoco.mj_resetData(self.model, self.data)
-        self._diverged = ""
         rng = self.np_random
         ix, d = self.ix, self.data
         d.qpos[ix.arm_qpos] = self.home_qpos + rng.uniform(-1, 1, 6) * self.reset_noise_scale

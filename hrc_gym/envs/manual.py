@@ -8,10 +8,12 @@ from __future__ import annotations
 SPACES = """
 ## Action Space
 
-``Box(-tau_max, tau_max, (6,), float32)``: joint torques ``τ`` in N m, with the
-UR5e limits ``tau_max = (150, 150, 150, 28, 28, 28)``. NaN/inf or a wrong shape
-raises ``ValueError`` (the simulation is left untouched); finite values outside
-the box are clipped. Gravity is *not* compensated for you.
+``Box(-tau_max, tau_max, (6,), float64)``: joint torques ``τ`` in N m, with the
+UR5e limits ``tau_max = (150, 150, 150, 28, 28, 28)``. With
+``action_scale="normalized"``: ``Box(-1, 1, (6,), float64)``, mapped to ``τ = a · tau_max``
+(what SB3 recommends; no rescaling wrapper needed). NaN/inf, a wrong shape, or a bool or
+complex array raises ``ValueError`` (the simulation is left untouched; nothing is cast);
+finite values outside the box are clipped. Gravity is *not* compensated for you.
 
 ## Observation Space
 
@@ -42,7 +44,13 @@ hand's true ``hand_pos``, ``hand_vel``, ``hand_acc``; ``distances`` (m, surface 
 surface, one per capsule in ``env.capsule_names``); ``contact_forces`` (N, peak
 normal force per capsule during the step) and ``contact_force`` (their max);
 ``F_h``, ``T_h``; the reference ``p_d``, ``v_d``, ``a_d``, ``R_d``, ``w_d``, ``dw_d``,
-``u_d``; the applied gripper command ``gripper_u``; ``holding_block``; ``diverged``.
+``u_d``; the applied gripper command ``gripper_u``; ``holding_block``; ``diverged`` (``""``, or
+why the simulation diverged: ``"mujoco warning: mjWARN_BADQACC"`` etc. — MuJoCo's warning
+counters are checked after every physics step — or ``"non-finite qpos"``/``"qvel"``; the
+episode then ends with ``terminated=True`` at that physics step, observation and ``info``
+as reported (MuJoCo has reset the state itself), and ``step`` raises ``ResetNeeded`` until
+``reset``). ``info`` holds only functions of the seed and the actions, and new arrays on
+every call. ``reset`` takes no ``options`` (an unknown key raises, naming it).
 Ground-truth safety (:class:`~hrc_gym.envs.safety_monitor.SafetyMonitor`):
 ``approach_velocity`` ``v_i`` and ``v_bar`` ``v̄_i`` per capsule (m/s),
 ``safety_margin`` ``min_i (v_i - v̄_i)``, ``force_ratio`` (peak force / ``F_c``) and
@@ -59,8 +67,15 @@ COMMON_ARGS = """
 | ``hand_start`` / ``hand_start_noise`` | (0.75, 0.45, 0.35) m / 0.02 m | hand start |
 | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
 | ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` passes its arguments |\n| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std) |
+| ``action_scale`` | ``"torque"`` | ``"torque"`` (N m) or ``"normalized"`` (``[-1, 1]`` mapped to ``±tau_max``; a filter then takes the normalized nominal) |
 | ``render_mode`` | None | ``"rgb_array"``, ``"depth_array"`` (headless with ``MUJOCO_GL=egl``) or ``"human"`` |
-| ``width``, ``height``, ``camera_name`` | 640, 480, ``"side"`` | rendering |"""
+| ``width``, ``height`` | 640, 480 | frame size in pixels (ints > 0) |
+| ``camera_name`` | ``"side"`` | ``"side"``: the whole work cell (table, robot, the hand's workspace); ``"contact"``: follows the gripper, where most hand-robot contacts happen (the gripper capsule is drawn translucent, so the fingers show); ``"front"``: along -x at the robot |
+
+Every numeric argument is checked at construction (a ``ValueError`` names it); so is
+``hand_start`` (finite, clear of every robot capsule at the home pose, above the table top
+and the floor: the hand passes through both). The env pickles and deep-copies (the renderer
+is rebuilt, unopened), and a copy continues exactly as the original."""
 
 
 def manual(description: str, reward: str, start: str, episode_end: str, args: str, info: str = "") -> str:

@@ -72,7 +72,7 @@ human's speeds (slow 0.08-0.12 m/s, rapid 0.35-0.5 m/s) and start time (1-1.5 s)
 drawn from the seed. The same seed gives the same episode.
 """,
     episode_end="""
-Terminated only if the simulation diverges (non-finite state; ``info["diverged"]``).
+Terminated only if the simulation diverges (a MuJoCo warning or non-finite state; ``info["diverged"]``).
 Truncated by ``TimeLimit`` after 1000 steps (10 s) when made with ``gym.make``.
 """,
     args="""
