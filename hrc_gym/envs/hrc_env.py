@@ -109,11 +109,10 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         )
         check_camera(self.model, camera_name)
         self.ix = SceneIndex(self.model)
-        # float64 (like the observation): RescaleAction & co. then warn of no lost precision.
+        # float32 bounds for a float32 space (SB3's recommendation; no "precision lowered" warning).
         self.tau_max = self.model.actuator_ctrlrange[self.ix.arm_act, 1].astype(np.float64)
-        one = np.ones(6)
-        self.action_space = (spaces.Box(-one, one, dtype=np.float64) if self.action_scale == "normalized"
-                             else spaces.Box(-self.tau_max, self.tau_max, dtype=np.float64))
+        high = np.ones(6, np.float32) if self.action_scale == "normalized" else self.tau_max.astype(np.float32)
+        self.action_space = spaces.Box(-high, high, dtype=np.float32)
         self.capsule_names = names.CAPSULES
         self.trajectory = self.default_trajectory() if trajectory is None else trajectory
         # human=None: the scenario's own (seeded, randomised) behaviour, drawn at every reset.

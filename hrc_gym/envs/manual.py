@@ -8,10 +8,11 @@ from __future__ import annotations
 SPACES = """
 ## Action Space
 
-``Box(-tau_max, tau_max, (6,), float64)``: joint torques ``τ`` in N m, with the
+``Box(-tau_max, tau_max, (6,), float32)``: joint torques ``τ`` in N m, with the
 UR5e limits ``tau_max = (150, 150, 150, 28, 28, 28)``. With
-``action_scale="normalized"``: ``Box(-1, 1, (6,), float64)``, mapped to ``τ = a · tau_max``
-(what SB3 recommends; no rescaling wrapper needed). NaN/inf, a wrong shape, or a bool or
+``action_scale="normalized"``: ``Box(-1, 1, (6,), float32)``, mapped to ``τ = a · tau_max``
+(what SB3 recommends; no ``RescaleAction`` needed). Actions of any real dtype are taken in
+float64. NaN/inf, a wrong shape, or a bool or
 complex array raises ``ValueError`` (the simulation is left untouched; nothing is cast);
 finite values outside the box are clipped. Gravity is *not* compensated for you.
 
