@@ -29,9 +29,10 @@ def _region(body_region: str | BodyRegion | None, env_region: BodyRegion | None)
 
 
 class NoFilter(SafetyFilter):
-    """Comparative method I: no safety set. With the unified task controller as nominal the
-    QP is eq. (33) (``T_c`` only), i.e. the controller's own torque; any other nominal
-    torque passes unchanged (clipped to the limits). Reports the same ``info`` fields."""
+    """Comparative method I: no safety set, no QP. ``τ = clip(τ_nom, -tau_max, tau_max)`` per
+    joint and nothing else; with the unified task controller as nominal that is its own
+    torque, the optimum of eq. (33) (``T_c`` only). Reports the same ``info`` fields
+    (``filter_stage="hint"``, no ``barrier_*``)."""
 
     name = "none"
 

@@ -12,7 +12,8 @@ class StubEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, hand_pos=(2.0, 2.0, 2.0), hand_vel=(0.0, 0.0, 0.0), qd=None, q=None):
-        self.action_space = gym.spaces.Box(-np.array([150, 150, 150, 28, 28, 28.0]), np.array([150, 150, 150, 28, 28, 28.0]))
+        high = np.array([150, 150, 150, 28, 28, 28], dtype=np.float32)  # float32 bounds: no precision warning
+        self.action_space = gym.spaces.Box(-high, high, dtype=np.float32)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (1,))
         self.hand_pos, self.hand_vel = np.array(hand_pos, float), np.array(hand_vel, float)
         self.q = Q0.copy() if q is None else np.asarray(q, float)
