@@ -127,7 +127,7 @@ def _warning_name(i: int) -> str:
 
 
 def warning_counts(data: mujoco.MjData) -> np.ndarray:
-    return np.array([w.number for w in data.warning], dtype=np.int64)
+    return data.warning.number.copy()  # one array read (iterating data.warning costs ~80 µs)
 
 
 def divergence(data: mujoco.MjData, before: np.ndarray) -> str:

@@ -270,6 +270,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         h = self._physics_dt
         F_c, T_c = np.zeros(3), np.zeros(3)
         near = self.contact.near(dist)
+        auto_reset = False
         for s in range(self.frame_skip):
             ts = s * h
             f_hand = self.drive.force_raw(
@@ -285,10 +286,11 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
                 f_hand = f_hand - cmd.force_ee
             d.xfrc_applied[ix.hand_body, :3] = f_hand
             self.contact.update(near)
+            t_before = d.time
             mujoco.mj_step(model, d)
-            self._diverged = divergence(d, self._warnings)
-            if self._diverged:
-                break  # end the episode here, not from MuJoCo's auto-reset state
+            if d.time != t_before + model.opt.timestep:
+                auto_reset = True  # MuJoCo reset the state itself (bad qpos/qvel/qacc): end here
+                break
             if near.size == 0:
                 continue  # no capsule within reach of the hand this control step: no contact
             per_cap, F_s, T_s = self.contact.measure()
@@ -303,7 +305,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         if not self._paused:
             self.task_time += self.dt  # the schedule waits while the human physically interacts
         self._meas = {"contact_forces": peak, "F_h": F_h, "T_h": T_h, "u": u}
-        diverged = self._diverged
+        diverged = self._diverged = divergence(d, self._warnings) or ("mujoco reset the state" if auto_reset else "")
         ref_next = self.trajectory(self.task_time)
         obs = self._get_obs(ref_next)
         reward = self._reward(ref_next)

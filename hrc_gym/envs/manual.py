@@ -67,7 +67,8 @@ COMMON_ARGS = """
 | ``reset_noise_scale`` | 0.01 rad | joint noise at reset |
 | ``hand_start`` / ``hand_start_noise`` | (0.75, 0.45, 0.35) m / 0.02 m | hand start |
 | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
-| ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` passes its arguments |\n| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std) |
+| ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` (a mapping) passes its arguments; the filter takes the env's ``body_region`` (a different ``filter_kwargs["body_region"]`` is an error) |
+| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std); an error together with ``filter_kwargs["tracker"]`` |
 | ``action_scale`` | ``"torque"`` | ``"torque"`` (N m) or ``"normalized"`` (``[-1, 1]`` mapped to ``±tau_max``; a filter then takes the normalized nominal) |
 | ``render_mode`` | None | ``"rgb_array"``, ``"depth_array"`` (headless with ``MUJOCO_GL=egl``) or ``"human"`` |
 | ``width``, ``height`` | 640, 480 | frame size in pixels (ints > 0) |
