@@ -20,19 +20,23 @@ def as_float(x: object, what: str, *, low: float | None = None, strict: bool = F
 
 
 def as_vector(x: object, n: int, what: str, item: str = "entries") -> np.ndarray:
-    """A new finite float64 array of shape ``(n,)``, else ValueError naming ``what``.
-    Bool, complex and non-numeric input is refused (not cast)."""
-    try:
-        raw = np.asarray(x)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be an array of {n} floats, got {x!r}") from exc
-    if raw.dtype.kind not in "iuf":
-        kind = {"b": "bool", "c": "complex"}.get(raw.dtype.kind, str(raw.dtype))
-        raise ValueError(f"{what} must be an array of {n} real floats, got dtype {kind}: {x!r}")
-    if raw.shape != (n,):
-        raise ValueError(f"{what} must have shape ({n},), got shape {raw.shape}")
-    v = np.array(raw, dtype=np.float64)
-    bad = np.flatnonzero(~np.isfinite(v))
-    if bad.size:
+    """``x`` as a finite float64 array of shape ``(n,)`` (``x`` itself if it already is one:
+    copy before keeping it), else ValueError naming ``what``. Bool, complex and non-numeric
+    input is refused (not cast)."""
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (n,):
+        v = x  # the hot path (a policy's or controller's torque)
+    else:
+        try:
+            raw = np.asarray(x)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{what} must be an array of {n} floats, got {x!r}") from exc
+        if raw.dtype.kind not in "iuf":
+            kind = {"b": "bool", "c": "complex"}.get(raw.dtype.kind, str(raw.dtype))
+            raise ValueError(f"{what} must be an array of {n} real floats, got dtype {kind}: {x!r}")
+        if raw.shape != (n,):
+            raise ValueError(f"{what} must have shape ({n},), got shape {raw.shape}")
+        v = raw.astype(np.float64)
+    if not np.isfinite(v).all():
+        bad = np.flatnonzero(~np.isfinite(v))
         raise ValueError(f"{what} must be finite; {item} {bad.tolist()} are {v[bad].tolist()}")
     return v

@@ -180,8 +180,8 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         what = "action (normalized joint torques in [-1, 1])" if self.action_scale == "normalized" else "action (joint torques, N m)"
         a = as_vector(action, 6, what, "joints")
         if self.action_scale == "normalized":
-            return np.clip(a, -1.0, 1.0) * self.tau_max
-        return np.clip(a, -self.tau_max, self.tau_max)
+            return np.minimum(np.maximum(a, -1.0), 1.0) * self.tau_max
+        return np.minimum(np.maximum(a, -self.tau_max), self.tau_max)  # a new array (np.clip is 2x slower)
 
     def _ee_velocity(self) -> np.ndarray:
         mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.ix.ee_site, self._vel6, 0)

@@ -157,7 +157,7 @@ class SafetyFilter(gym.Wrapper):
     def _check_action(self, action) -> np.ndarray:
         if self._scale is not None:
             a = as_vector(action, self.robot.n, "nominal action (normalized torques in [-1, 1])", "joints")
-            return np.clip(a, -1.0, 1.0) * self._scale
+            return np.minimum(np.maximum(a, -1.0), 1.0) * self._scale
         return as_vector(action, self.robot.n, "nominal torque (N m)", "joints")
 
     def _objective(self, tau_nom: np.ndarray, tau_c: np.ndarray, ctx: SafetyContext) -> tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -193,7 +193,7 @@ class SafetyFilter(gym.Wrapper):
         t1 = time.perf_counter()
         rows = self.safety_rows(ctx)
         t2 = time.perf_counter()
-        tau_c = np.clip(tau_nom, self._lb, self._ub)  # clip first, then filter (module docstring)
+        tau_c = np.minimum(np.maximum(tau_nom, self._lb), self._ub)  # clip first, then filter (module docstring)
         mode, P, q, A_eq, b_eq = self._objective(tau_nom, tau_c, ctx)
         # Eq. (30): G = -A_s, h = a_s (rows A_s τ + a_s >= 0); Rows hold float64 arrays.
         prob = QPProblem.trusted(P, q, -rows.A, rows.a, A_eq, b_eq, self._lb, self._ub)
