@@ -77,7 +77,8 @@ def test_bool_and_complex_actions_are_refused_not_cast(action, match):
             env.step(action)
 
 
-def test_divergence_ends_the_episode_with_the_reason():
+def test_divergence_ends_the_episode_with_the_reason(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo logs its warning to ./MUJOCO_LOG.TXT
     env = gym.make("hrc_gym/Track-v0", reset_noise_scale=100.0)  # 100 rad: the arm spins up and diverges
     obs, info = env.reset(seed=0)
     assert info["diverged"] == ""
