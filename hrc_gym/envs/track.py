@@ -88,7 +88,7 @@ human's speeds (slow {slow}, rapid {rapid}) and start time ({T.START_TIME[0]:g}-
 drawn from the seed. The same seed gives the same episode.
 """,
         episode_end="""
-Terminated only if the simulation diverges (non-finite state; ``info["diverged"]``).
+Terminated only if the simulation diverges (a MuJoCo warning or non-finite state; ``info["diverged"]``).
 Truncated by ``TimeLimit`` after 1000 steps (10 s) when made with ``gym.make``.
 """,
         args=f"""
