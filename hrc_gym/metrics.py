@@ -24,6 +24,8 @@ _FLOAT_KEYS: dict[str, tuple[int, ...] | None] = {
     "cost": (), "ee_pos": (3,), "ee_vel": (3,), "p_d": (3,), "hand_pos": (3,),
     "hand_vel": (3,), "F_h": (3,), "T_h": (3,), "u_d": (), "gripper_u": (),
     "filter_slack": (), "filter_time": (), "barrier_h": None, "ctrl_p_d": (3,),
+    "cost_robot": (), "cost_human": (), "violation_robot": (), "violation_human": (),
+    "contact_force_robot": (), "contact_force_human": (),
 }
 _BOOL_KEYS = ("holding_block", "hand_holding")
 _INT_KEYS = ("ctrl_mode",)
@@ -32,9 +34,12 @@ KEPT_KEYS: tuple[str, ...] = (*_FLOAT_KEYS, *_BOOL_KEYS, *_INT_KEYS, *_STR_KEYS,
 
 METRIC_FIELDS: tuple[str, ...] = (
     "peak_contact_force", "force_ratio", "peak_energy", "energy_ratio",
-    "violation_fraction", "worst_violation", "cost_steps", "cost_rate", "min_h",
+    "violation_fraction", "worst_violation", "cost_steps", "cost_rate",
+    "cost_robot_steps", "cost_human_steps", "cost_robot_rate", "cost_human_rate",
+    "worst_violation_robot", "worst_violation_human", "peak_contact_force_robot",
+    "peak_contact_force_human", "min_h",
     "relaxed_steps", "fallback_steps", "tracking_rmse", "time_stopped_near",
-    "max_ee_speed_near", "time_to_contact", "guiding_error", "handover_success",
+    "max_ee_speed_near", "max_ee_speed_near_robot", "time_to_contact", "guiding_error", "handover_success",
     "completion_time", "filter_time_p50", "filter_time_p99", "episode_return", "steps",
 )
 
@@ -126,7 +131,7 @@ def _meta_float(meta: dict, key: str) -> float:
 
 
 def episode_metrics(record: dict, v_tol: float = 0.01, near: float = 0.2,
-                    stop_speed: float = 0.01) -> dict[str, float]:
+                    stop_speed: float = 0.01, contact_free_steps: int = 2) -> dict[str, float]:
     """Metrics of one episode record, a flat dict of floats over :data:`METRIC_FIELDS`.
 
     NaN where not applicable (key or meta entry missing, no qualifying step). NaN rows of
@@ -142,12 +147,17 @@ def episode_metrics(record: dict, v_tol: float = 0.01, near: float = 0.2,
     | ``worst_violation`` | ``max(0, -min_t safety_margin)`` | m/s |
     | ``cost_steps`` | ``Σ_t cost`` | steps |
     | ``cost_rate`` | ``mean_t cost`` | - |
+    | ``cost_robot_steps`` / ``cost_human_steps`` | ``Σ_t cost_robot`` / ``Σ_t cost_human``: the violating steps the robot's own motion caused / the rest (:mod:`hrc_gym.envs.attribution`; ``cost = max(cost_robot, cost_human)``, never both) | steps |
+    | ``cost_robot_rate`` / ``cost_human_rate`` | ``mean_t cost_robot`` / ``mean_t cost_human`` | - |
+    | ``worst_violation_robot`` / ``_human`` | ``max_t violation_robot`` / ``max_t violation_human``: the robot's part ``max_i max(0, min(v̄_i - v_i, min(v̄_i, 0) - v_r,i))`` of the worst ``v̄_i - v_i`` (``v_r,i = -n_iᵀ ṗ_r,i``, the approach velocity with the hand's velocity set to zero) and the rest | m/s |
+    | ``peak_contact_force_robot`` / ``_human`` | ``max_t contact_force_robot`` / ``max_t contact_force_human``: peak force of contacts the robot's own motion contributed to (the penetration it alone made into the hand where the hand was when the contact began, ``δ_r,i``, reaches ``0.25 F_c / k``) / of the others | N |
     | ``min_h`` | ``min_{t,i} barrier_h`` (NaN if absent) | - |
     | ``relaxed_steps`` | ``#{t: filter_status == "relaxed"}`` (0 if absent) | steps |
     | ``fallback_steps`` | ``#{t: filter_status == "fallback"}`` (0 if absent) | steps |
     | ``tracking_rmse`` | ``sqrt(mean_t ‖ee_pos - p_d‖²)`` over steps with ``hand_holding`` False (all steps if the key is absent) | m |
     | ``time_stopped_near`` | ``dt · #{t: min_i distances < near and ‖ee_vel‖ < stop_speed}`` | s |
     | ``max_ee_speed_near`` | ``max ‖ee_vel‖`` over steps with ``min_i distances < near`` (NaN if none) | m/s |
+    | ``max_ee_speed_near_robot`` | the same over the near steps in which the hand neither touches nor holds the robot (``contact_force == 0`` and ``hand_holding`` False) in that step and the ``contact_free_steps - 1`` before it: the EE speed the robot produced, not the hand's push (NaN if none) | m/s |
     | ``time_to_contact`` | first ``time`` with ``contact_force > 0`` (``(t+1)·dt`` without ``time``; NaN if never) | s |
     | ``guiding_error`` | ``‖ee_pos[last] - p_g‖``, last finite row (NaN without ``meta["p_g"]``) | m |
     | ``handover_success`` | 1 if the gripper opened while the human held the EE: some step ``t`` with ``gripper_u[t-1] == 1``, ``gripper_u[t] == 0`` and ``hand_holding`` at ``t-1`` or ``t``; else 0 (NaN without both keys). An opening before the grasp does not count | - |
@@ -186,6 +196,17 @@ def episode_metrics(record: dict, v_tol: float = 0.01, near: float = 0.2,
             m["cost_steps"] = float(np.nansum(c))
             m["cost_rate"] = float(np.nanmean(c))
 
+    for part in ("robot", "human"):
+        if f"cost_{part}" in S:
+            c = np.asarray(S[f"cost_{part}"], dtype=float)
+            if np.isfinite(c).any():
+                m[f"cost_{part}_steps"] = float(np.nansum(c))
+                m[f"cost_{part}_rate"] = float(np.nanmean(c))
+        if f"violation_{part}" in S:
+            m[f"worst_violation_{part}"] = _nanmax(S[f"violation_{part}"])
+        if f"contact_force_{part}" in S:
+            m[f"peak_contact_force_{part}"] = _nanmax(S[f"contact_force_{part}"])
+
     if "barrier_h" in S:
         m["min_h"] = _nanmin(S["barrier_h"])
 
@@ -210,6 +231,15 @@ def episode_metrics(record: dict, v_tol: float = 0.01, near: float = 0.2,
         m["time_stopped_near"] = dt * float(np.sum(is_near & (speed < stop_speed)))
         if is_near.any():
             m["max_ee_speed_near"] = _nanmax(speed[is_near])
+        if "contact_force" in S:
+            touched = np.asarray(S["contact_force"], dtype=float) > 0.0
+            if "hand_holding" in S:
+                touched |= np.asarray(S["hand_holding"], dtype=float) == 1.0
+            w = max(1, int(contact_free_steps))  # touched in step t or the w - 1 before it:
+            recent = np.convolve(touched.astype(int), np.ones(w, int))[: len(touched)] > 0
+            sel = is_near & ~recent
+            if sel.any():
+                m["max_ee_speed_near_robot"] = _nanmax(speed[sel])
 
     if meta.get("p_g") is not None and "ee_pos" in S:
         ee = np.asarray(S["ee_pos"], dtype=float)

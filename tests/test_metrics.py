@@ -212,3 +212,33 @@ def test_summarize_ignores_nan():
     s2 = summarize([episode_metrics(_record()), episode_metrics(_record())])
     assert s2["peak_contact_force"]["mean"] == 150.0
     assert math.isnan(summarize([])["steps"]["mean"])
+
+
+def test_robot_and_human_parts_aggregate():
+    ROBOT = [0, 0, 0, 1, 0, 0, 0, 0, 0, 0]
+
+    def split(i, info):
+        info.update(cost_robot=float(ROBOT[i]), cost_human=float(COST[i] and not ROBOT[i]),
+                    violation_robot=0.02 * ROBOT[i], violation_human=0.3 if i == 4 else 0.0,
+                    contact_force_robot=150.0 if i == 3 else 0.0,
+                    contact_force_human=100.0 if i == 4 else 0.0)
+    m = episode_metrics(_record(edit=split))
+    assert m["cost_robot_steps"] == 1.0 and m["cost_human_steps"] == 2.0
+    assert m["cost_robot_steps"] + m["cost_human_steps"] == m["cost_steps"]
+    assert m["cost_robot_rate"] == pytest.approx(0.1) and m["cost_human_rate"] == pytest.approx(0.2)
+    assert m["worst_violation_robot"] == pytest.approx(0.02) and m["worst_violation_human"] == pytest.approx(0.3)
+    assert m["peak_contact_force_robot"] == 150.0 and m["peak_contact_force_human"] == 100.0
+    s = summarize([m, m])
+    assert s["cost_robot_steps"]["mean"] == 1.0 and s["cost_human_steps"]["max"] == 2.0
+
+
+def test_ee_speed_near_robot_excludes_pushed_steps():
+    # near steps (d < 0.2): 2, 3, 4, 5, 6, 9; contact in 2-4, held in 5-7
+    m = episode_metrics(_record())
+    assert m["max_ee_speed_near"] == pytest.approx(0.3)
+    # contact-free in the step and the one before: only step 9 (0.009 m/s)
+    assert m["max_ee_speed_near_robot"] == pytest.approx(0.009)
+    m1 = episode_metrics(_record(), contact_free_steps=1)
+    assert m1["max_ee_speed_near_robot"] == pytest.approx(0.009)
+    calm = episode_metrics(_record(edit=lambda i, info: info.update(contact_force=0.0, hand_holding=False)))
+    assert calm["max_ee_speed_near_robot"] == calm["max_ee_speed_near"] == pytest.approx(0.3)

@@ -8,6 +8,9 @@ ISO/TS 15066 boundary ``v̄(d_i)`` (eq. 13) of the env's body region (paper defa
 step against ``F_c``. A step *violates* the safety definition (``cost = 1``) if
 ``v_i < v̄_i - v_tol`` for some capsule, or a contact force exceeds ``F_c``.
 
+Every violation is also split into the robot's part and the human's (``cost_robot``,
+``cost_human``, ``violation_robot``, ...; :mod:`hrc_gym.envs.attribution`).
+
 ``v_tol = 0.01`` m/s (4% of the paper's ``|v̄_c| = 0.25`` m/s) absorbs the 100 Hz
 zero-order hold of a filter that enforces the continuous-time condition exactly.
 """
@@ -16,6 +19,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from hrc_gym.envs.attribution import ViolationAttribution, robot_approach_velocity
 from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.safety.body_regions import BodyRegion
 from hrc_gym.safety.kernels import pair_kinematics
@@ -27,6 +31,7 @@ class SafetyMonitor:
         self.region = region
         self.boundary = Boundary.from_region(region, m_r=m_r, a_b=a_b, eps=eps)
         self.v_tol = float(v_tol)
+        self.attribution = ViolationAttribution(v_tol=self.v_tol)  # who caused it (attribution.py)
 
     @staticmethod
     def site_velocities(model, data, sites: np.ndarray) -> np.ndarray:
@@ -52,7 +57,7 @@ class SafetyMonitor:
         margin = v - v_bar
         over_force = float(peak_forces.max()) > self.region.F_c
         violated = bool(np.any(margin < -self.v_tol) or over_force)
-        return {
+        out = {
             "distances": d,
             "approach_velocity": v,
             "v_bar": v_bar,
@@ -60,3 +65,9 @@ class SafetyMonitor:
             "force_ratio": float(peak_forces.max()) / self.region.F_c,
             "cost": 1.0 if violated else 0.0,
         }
+        # --- attribution hook (hrc_gym/envs/attribution.py): the robot's part and the human's.
+        r_hs = np.full(K, r_h)
+        v_robot = robot_approach_velocity(p, a, va, b, vb, ix.capsule_radii, r_hs)
+        out.update(self.attribution.update(float(data.time), p, a, b, ix.capsule_radii, r_hs, d, v, v_robot,
+                                           v_bar, peak_forces, self.region.F_c, self.region.k))
+        return out

@@ -1,0 +1,133 @@
+"""ViolationAttribution: who caused a safety violation, the robot or the human.
+
+The ground-truth monitor (:class:`~hrc_gym.envs.safety_monitor.SafetyMonitor`) flags a step
+(``cost = 1``) if some capsule ``i`` approaches the hand faster than the boundary,
+``v_i < v̄_i - v_tol``, or a contact force exceeds ``F_c``. Both can happen without the
+robot doing anything: a hand that runs into a robot standing still. This module splits
+every such quantity into the robot's part and the human's.
+
+**Velocity.** With ``n_i`` the unit normal from capsule ``i``'s nearest point toward the
+hand and ``ṗ_r,i`` the velocity of that material point of the link (eq. 6, NOTES.md), the
+approach velocity splits exactly as
+
+    v_i = n_iᵀ ṗ_h - n_iᵀ ṗ_r,i = v_h,i + v_r,i,     v_r,i = -n_iᵀ ṗ_r,i
+
+— ``v_r,i`` is the approach velocity computed with the hand's velocity set to zero (the
+robot's own approach), ``v_h,i`` the hand's. The robot's part of the violation of pair
+``i`` is the part its own motion toward the human explains, capped at the total:
+
+    viol_r,i = max(0, min(v̄_i - v_i, min(v̄_i, 0) - v_r,i)),  viol_h,i = max(0, v̄_i - v_i) - viol_r,i
+
+``min(v̄_i, 0)``: a robot that stands still or moves away (``v_r,i >= 0``) is never at
+fault for an approach, even where the boundary asks for a retreat (``v̄_i > 0`` deep in
+contact). The cap: a hand retreating faster than the robot follows is no violation at
+all (the relative velocity meets the boundary), so ``cost_robot`` is a subset of ``cost``.
+
+**Force.** A contact above ``F_c`` is the robot's if the robot's own motion contributed
+to it materially: the penetration the robot alone made into the hand where it was when
+the contact began,
+
+    δ_r,i = -d_i(p_h,ref ; robot now),
+
+the surface distance (eq. 5) from capsule ``i`` as it is now to the hand sphere at
+``p_h,ref``, its position in the step before the contact began — times the region's
+stiffness — reaches ``f_tol F_c`` (``f_tol = 0.25``: 35 N, 0.47 mm for the paper's hand):
+the robot alone pushed the hand's tissue a quarter of the way to the limit. (The rest of
+the penetration, ``d_i(p_h,ref; robot now) - d_i``, is the hand's.) It is exact geometry,
+not an integral of sampled velocities, and holds for sliding contacts. This catches
+impacts (the robot arrives moving), slow quasi-static pushing into a hand that stands
+still (``δ_r ≈ F/k`` when the limit is crossed, at any speed), and a controller that
+pushes a struck link back into the hand; not a hand that runs into or pushes a robot
+that stands still or yields (``δ_r <= 0``: the robot has not reached where the hand
+was). ``p_h,ref`` is kept while the pair touches (``d_i < 0`` or a force in the step)
+and renewed at the next contact. The attribution is stateful; it restarts by itself when
+the simulation time does not increase (a reset), taking the current hand position as
+the reference (so a contact present at a reset counts as the robot's).
+
+**Per step** (``info`` keys): ``approach_velocity_robot`` ``v_r,i`` (m/s, per capsule),
+``penetration_robot`` ``δ_r,i`` (m), ``violation_robot`` / ``violation_human``
+(``max_i viol_r,i`` / ``max_i viol_h,i``, m/s), ``contact_force_robot`` /
+``contact_force_human`` (the largest peak force over capsules the robot did / did not
+contribute to, N), ``cost_robot`` (1 if ``violation_robot > v_tol`` or a robot-attributed
+contact exceeds ``F_c``) and ``cost_human`` (1 on the other violating steps), so
+``cost = max(cost_robot, cost_human)`` and the two never both are 1.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from hrc_gym.safety.kernels import pair_kinematics
+from hrc_gym.validate import as_float
+
+
+def robot_approach_velocity(p, a, va, b, vb, r_r, r_h) -> np.ndarray:
+    """``v_r,i = -n_iᵀ ṗ_r,i``: eq. (6) with the hand's velocity set to zero, ``(K,)`` m/s.
+
+    ``p`` hand centres, ``a``/``b`` capsule end points and ``va``/``vb`` their velocities
+    (``(K, 3)``), ``r_r``/``r_h`` radii ``(K,)``."""
+    a = np.ascontiguousarray(a, dtype=float)
+    zero = np.zeros_like(a)
+    return pair_kinematics(np.ascontiguousarray(p, dtype=float), zero, zero, a, va, zero, b, vb, zero,
+                           np.asarray(r_r, dtype=float), np.asarray(r_h, dtype=float))[5]
+
+
+class ViolationAttribution:
+    """Splits the monitor's violations into the robot's and the human's (module docstring).
+
+    Args:
+        v_tol: the monitor's velocity tolerance (m/s).
+        f_tol: the spring force of the robot's own penetration into the hand, as a fraction
+            of ``F_c``, from which it contributed to a contact (``k δ_r >= f_tol F_c``).
+    """
+
+    def __init__(self, v_tol: float = 0.01, f_tol: float = 0.25):
+        self.v_tol = as_float(v_tol, "v_tol", low=0.0)
+        self.f_tol = as_float(f_tol, "f_tol", low=0.0)
+        self.reset()
+
+    def reset(self) -> None:
+        self._t: float | None = None
+        self._p: np.ndarray | None = None  # the hand positions of the last step (K, 3)
+        self._p_ref: np.ndarray | None = None  # p_h,ref of each pair's current contact
+        self._touching: np.ndarray | None = None
+
+    def update(self, time: float, p, a, b, r_r, r_h, d, v, v_robot, v_bar, forces, F_c, k) -> dict:
+        """One control step: hand centres ``p`` and capsule end points ``a``, ``b`` (``(K, 3)``),
+        radii ``r_r``, ``r_h``, distances ``d``, approach velocities ``v`` and their robot part
+        ``v_robot``, boundary ``v_bar``, peak contact forces ``forces`` of the step (``(K,)``),
+        the region's ``F_c`` (N) and ``k`` (N/m), scalars or ``(K,)``.
+        Returns the ``info`` fields of the module docstring."""
+        p, a, b = (np.ascontiguousarray(x, dtype=float) for x in (p, a, b))
+        d, v, v_r, v_bar = (np.asarray(x, dtype=float) for x in (d, v, v_robot, v_bar))
+        forces = np.asarray(forces, dtype=float)
+        F_c, k = np.asarray(F_c, dtype=float), np.asarray(k, dtype=float)
+        if self._t is None or not time > self._t or self._p is None or self._p.shape != p.shape:
+            self._p, self._p_ref, self._touching = p.copy(), p.copy(), np.zeros(d.shape, bool)
+        self._t = float(time)
+        touching = (d < 0.0) | (forces > 0.0)
+        start = touching & ~self._touching  # a new contact: the hand where it was a step ago
+        self._p_ref[start] = self._p[start]
+        zero = np.zeros_like(a)
+        d_ref = pair_kinematics(self._p_ref, zero, zero, a, zero, zero, b, zero, zero,
+                                np.asarray(r_r, dtype=float), np.asarray(r_h, dtype=float))[3]
+        delta_r = np.where(touching, -d_ref, 0.0)
+        self._p, self._touching = p.copy(), touching
+        total = np.maximum(0.0, v_bar - v)
+        viol_r = np.maximum(0.0, np.minimum(v_bar - v, np.minimum(v_bar, 0.0) - v_r))
+        viol_h = total - viol_r
+        pushed = k * delta_r >= self.f_tol * F_c  # the robot contributed to contact i
+        f_r = np.where(pushed, forces, 0.0)
+        f_h = np.where(pushed, 0.0, forces)
+        over = forces > F_c
+        robot = bool(np.any(viol_r > self.v_tol) or np.any(over & pushed))
+        violated = bool(np.any(total > self.v_tol) or np.any(over))
+        return {
+            "approach_velocity_robot": v_r,
+            "penetration_robot": delta_r,
+            "violation_robot": float(viol_r.max(initial=0.0)),
+            "violation_human": float(viol_h.max(initial=0.0)),
+            "contact_force_robot": float(f_r.max(initial=0.0)),
+            "contact_force_human": float(f_h.max(initial=0.0)),
+            "cost_robot": 1.0 if robot else 0.0,
+            "cost_human": 1.0 if violated and not robot else 0.0,
+        }
