@@ -35,8 +35,10 @@ def resolve_scenario(name: str) -> str:
     raise UnknownNameError("scenario", name, [SHORT[e] for e in SCENARIOS])
 
 
-def run_episode(env_id: str, filter_name: str, seed: int, max_steps: int | None = None, render: bool = False):
-    """One episode; returns ``(record, metrics, frames)``."""
+def run_episode(env_id: str, filter_name: str, seed: int, max_steps: int | None = None, render: bool = False,
+                filter_kwargs: dict | None = None):
+    """One episode; returns ``(record, metrics, frames)``. ``filter_kwargs`` (e.g. a
+    ``tracker``) are passed to the filter besides the controller."""
     import gymnasium as gym
 
     import hrc_gym  # noqa: F401  (registers the ids in a worker process)
@@ -45,7 +47,7 @@ def run_episode(env_id: str, filter_name: str, seed: int, max_steps: int | None 
     cls = scenario_class(env_id)
     ctrl = UnifiedTaskController(**getattr(cls, "CONTROLLER_KWARGS", {}))
     kwargs = {"render_mode": "rgb_array", "width": 480, "height": 360} if render else {}
-    env = gym.make(env_id, safety_filter=filter_name, filter_kwargs={"controller": ctrl}, **kwargs)
+    env = gym.make(env_id, safety_filter=filter_name, filter_kwargs={"controller": ctrl, **(filter_kwargs or {})}, **kwargs)
     base = env.unwrapped
     _, info = env.reset(seed=seed)
     rec = EpisodeRecorder(

@@ -34,7 +34,8 @@ conditions; ``"solver"``; ``"relaxed"``; ``"fallback"``; :data:`hrc_gym.safety.q
 ``filter_time`` and its parts ``filter_time_model``, ``filter_time_rows``,
 ``filter_time_solve`` (s), ``tau_nominal``, ``tau``, ``filter_correction``
 (``‖τ - τ_nom‖``), ``filter_active`` (labels of the rows at their bound),
-``filter_message``, and the set's barrier quantities ``barrier_*``.
+``filter_message``, the set's barrier quantities ``barrier_*``, and the tracker's
+assumed perception bounds ``tracker_*`` (:class:`HumanTracker`).
 """
 from __future__ import annotations
 
@@ -201,6 +202,7 @@ class SafetyFilter(gym.Wrapper):
         for k, v in rows.info.items():
             if k in _BARRIER_KEYS:
                 fields[_BARRIER_KEYS[k]] = v
+        fields.update(self.tracker.report)  # the perception bounds the filter assumed (tracker.py)
         return fields
 
     def step(self, action):

@@ -7,11 +7,40 @@ to measure how perception degrades safety:
   the paper's L515 + ArUco tracker runs at ~30 Hz with tens of ms of delay).
 * ``position_noise`` / ``velocity_noise`` (m, m/s, standard deviation): white Gaussian
   noise added to the reported position and velocity, seeded.
-* ``radius_margin`` (m): inflate the hand sphere (a common perception-uncertainty
-  counter-measure).
+* ``radius_margin`` (m): inflate the hand sphere by a fixed margin.
 
 The reported acceleration is the delayed true one (no noise: differentiated noise is
 unusable, a real system would low-pass it).
+
+**Compensation** (``compensate=True``, the default; it changes nothing without latency
+or noise). With latency ``τ = latency_steps · dt`` the filter would act on where the
+hand *was*; with noise, on where it *seems* to be. The tracker
+
+1. predicts the hand forward over the latency at constant velocity,
+   ``p̂ = p(t-τ) + v(t-τ) τ``, ``v̂ = v(t-τ)``;
+2. inflates the sphere by the prediction error bound and the noise bound,
+
+       r̂ = r_h + radius_margin + ½ a_max τ² + n_σ σ_p,
+
+   with ``a_max`` (``hand_acc_bound``) a bound on the hand's acceleration and ``n_σ``
+   (``noise_sigmas``) the number of standard deviations of the position noise that the
+   inflation covers (4: a 3-D Gaussian error exceeds ``4 σ`` in 0.1% of the samples).
+
+Why constant velocity, not constant acceleration or a Kalman filter: given only an
+acceleration bound, the constant-velocity prediction has the smallest *guaranteed* error,
+``|p - p̂| <= ½ a_max τ²``; a constant-acceleration extrapolation is exact for a constant
+acceleration but its worst case (the acceleration reverses) is ``a_max τ²``, twice that.
+A Kalman filter (:mod:`hrc_gym.control.kalman`) reduces the noise but adds its own lag
+and has no hard error bound; the inflation must be a bound. The default
+``a_max = 26.8`` m/s² is the simulated hand's: its drive's force limit over its mass
+(``HandDrive``: 150 N / 5.6 kg); a real deployment must use its own.
+Not covered by the inflation: the velocity error of the prediction (``<= a_max τ``)
+and of the noise, which enter ``h = v - v̄(d)`` directly; the perception sweep
+(``baselines/perception_sweep.py``) measures what is left.
+
+:attr:`report` is what the filter assumed, added to ``info`` every step:
+``tracker_latency`` (s), ``tracker_predicted`` (bool), ``tracker_inflation`` (m, the total
+added to ``r_h``), ``tracker_prediction_bound`` and ``tracker_noise_bound`` (m, its parts).
 """
 from __future__ import annotations
 
@@ -21,6 +50,8 @@ import numpy as np
 
 from hrc_gym.validate import as_float
 from hrc_gym.safety.context import HumanSpheres
+
+HAND_ACC_BOUND = 150.0 / 5.6  # m/s²: HandDrive's default f_max / m_h
 
 
 def _spheres(x) -> np.ndarray:
@@ -39,15 +70,37 @@ class HumanTracker:
         position_noise: float = 0.0,
         velocity_noise: float = 0.0,
         radius_margin: float = 0.0,
+        compensate: bool = True,
+        hand_acc_bound: float = HAND_ACC_BOUND,
+        noise_sigmas: float = 4.0,
+        dt: float = 0.01,
         seed: int | None = None,
     ):
         if int(latency_steps) != latency_steps or latency_steps < 0:
             raise ValueError(f"latency_steps must be a non-negative integer, got {latency_steps}")
+        if not isinstance(compensate, (bool, np.bool_)):
+            raise ValueError(f"compensate must be True or False, got {compensate!r}")
         self.r_h, self.latency_steps = as_float(r_h, "r_h", low=0.0), int(latency_steps)
         self.position_noise = as_float(position_noise, "position_noise", low=0.0)
         self.velocity_noise = as_float(velocity_noise, "velocity_noise", low=0.0)
         self.radius_margin = as_float(radius_margin, "radius_margin", low=0.0)
+        self.compensate = bool(compensate)
+        self.hand_acc_bound = as_float(hand_acc_bound, "hand_acc_bound", low=0.0)
+        self.noise_sigmas = as_float(noise_sigmas, "noise_sigmas", low=0.0)
+        self.dt = as_float(dt, "dt", low=0.0, strict=True)
         self._seed = seed
+        tau = self.latency_steps * self.dt
+        self._tau = tau if self.compensate else 0.0
+        pred = 0.5 * self.hand_acc_bound * tau**2 if self.compensate else 0.0
+        noise = self.noise_sigmas * self.position_noise if self.compensate else 0.0
+        self.inflation = self.radius_margin + pred + noise
+        self.report = {
+            "tracker_latency": tau,
+            "tracker_predicted": self.compensate and self.latency_steps > 0,
+            "tracker_inflation": self.inflation,
+            "tracker_prediction_bound": pred,
+            "tracker_noise_bound": noise,
+        }
         self._passthrough = self.ideal and self.radius_margin == 0.0
         self._radii: dict[int, np.ndarray] = {}
         self.reset()
@@ -75,5 +128,9 @@ class HumanTracker:
             p = p + self.rng.normal(0.0, self.position_noise, p.shape)
         if self.velocity_noise:
             v = v + self.rng.normal(0.0, self.velocity_noise, v.shape)
-        r = np.full(p.shape[0], self.r_h + self.radius_margin)
+        if self._tau:
+            # the buffer holds fewer samples right after a reset: predict over their real age
+            age = (len(self._buffer) - 1) * self.dt
+            p = p + v * age
+        r = np.full(p.shape[0], self.r_h + self.inflation)
         return HumanSpheres(p=p, v=v, a=a, r=r)

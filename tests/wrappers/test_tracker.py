@@ -16,9 +16,40 @@ def test_ideal_tracker_reports_the_truth():
 
 
 def test_latency_delays_by_whole_steps():
-    tr = HumanTracker(latency_steps=3)
+    tr = HumanTracker(latency_steps=3, compensate=False)
     seen = [tr.observe(_info(k)).p[0, 0] for k in range(8)]
     assert seen == [0, 0, 0, 0, 1, 2, 3, 4]
+    assert tr.observe(_info(8)).r[0] == 0.05 and tr.report["tracker_inflation"] == 0.0
+
+
+def test_compensation_predicts_over_the_latency_and_inflates_by_the_bounds():
+    # the hand moves 1 m per 1-s step: constant-velocity prediction is exact, from the first step
+    tr = HumanTracker(latency_steps=3, dt=1.0, hand_acc_bound=0.1, position_noise=0.0)
+    seen = [tr.observe(_info(k)).p[0, 0] for k in range(8)]
+    assert seen == list(range(8))
+    assert tr.observe(_info(8)).r[0] == pytest.approx(0.05 + 0.5 * 0.1 * 3.0**2)
+    tr = HumanTracker(latency_steps=5, position_noise=0.005, seed=0)  # the default: compensated
+    r = tr.observe(_info(0)).r[0]
+    assert tr.report["tracker_prediction_bound"] == pytest.approx(0.5 * (150 / 5.6) * 0.05**2)
+    assert tr.report["tracker_noise_bound"] == pytest.approx(4 * 0.005)
+    assert r == pytest.approx(0.05 + tr.report["tracker_inflation"])
+    assert tr.report["tracker_predicted"] and tr.report["tracker_latency"] == pytest.approx(0.05)
+
+
+def test_prediction_error_stays_within_its_bound_for_a_bounded_acceleration():
+    # a hand whose acceleration switches sign (|a| <= a_max): the predicted centre is never
+    # further from the true one than the inflation's prediction part
+    a_max, dt, L = 20.0, 0.01, 6
+    rng = np.random.default_rng(1)
+    tr = HumanTracker(latency_steps=L, hand_acc_bound=a_max, dt=dt)
+    p, v = np.zeros(3), np.zeros(3)
+    worst = 0.0
+    for k in range(400):
+        a = a_max * np.sign(rng.uniform(-1, 1, 3)) / np.sqrt(3)
+        rep = tr.observe({"hand_pos": p, "hand_vel": v, "hand_acc": a})
+        worst = max(worst, float(np.linalg.norm(rep.p[0] - p)))
+        p, v = p + v * dt + 0.5 * a * dt**2, v + a * dt
+    assert 0 < worst <= tr.report["tracker_prediction_bound"] + 1e-12
 
 
 def test_noise_is_seeded_and_has_the_given_scale():
