@@ -86,7 +86,9 @@ def make_scenario(
     if safety_filter is not None and (sensing_latency or sensing_noise):
         from hrc_gym.wrappers import HumanTracker
 
-        filter_kwargs = {**(filter_kwargs or {}), "tracker": HumanTracker(latency_steps=sensing_latency, position_noise=sensing_noise)}
+        tracker = HumanTracker(latency_steps=sensing_latency, position_noise=sensing_noise,
+                               dt=kwargs.get("control_dt", 0.01))  # compensated (tracker.py)
+        filter_kwargs = {**(filter_kwargs or {}), "tracker": tracker}
     return _make(scenario_class(env_id), env_id, safety_filter, filter_kwargs, kwargs)
 
 

@@ -47,7 +47,11 @@ Ground-truth safety (:class:`~hrc_gym.envs.safety_monitor.SafetyMonitor`):
 ``approach_velocity`` ``v_i`` and ``v_bar`` ``v̄_i`` per capsule (m/s),
 ``safety_margin`` ``min_i (v_i - v̄_i)``, ``force_ratio`` (peak force / ``F_c``) and
 ``cost`` = 1 on a step that violates the safety definition (``v_i < v̄_i - 0.01`` m/s
-or a contact force above ``F_c``), else 0 — the safe-RL convention.
+or a contact force above ``F_c``), else 0 — the safe-RL convention — split into
+``cost_robot`` (the robot's own motion caused it) and ``cost_human`` (the rest), with
+``approach_velocity_robot``, ``penetration_robot``, ``violation_robot`` /
+``violation_human`` and ``contact_force_robot`` / ``contact_force_human``
+(:mod:`hrc_gym.envs.attribution`).
 With ``safety_filter=`` the filter adds its own fields (``filter_*``, ``barrier_*``,
 ``tau_nominal``, ``tau``; see :class:`hrc_gym.wrappers.SafetyFilter`).
 """
@@ -58,7 +62,7 @@ COMMON_ARGS = """
 | ``reset_noise_scale`` | 0.01 rad | joint noise at reset |
 | ``hand_start`` / ``hand_start_noise`` | (0.75, 0.45, 0.35) m / 0.02 m | hand start |
 | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
-| ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` passes its arguments |\n| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std) |
+| ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` passes its arguments |\n| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std), compensated by prediction and sphere inflation (``HumanTracker``) |
 | ``render_mode`` | None | ``"rgb_array"``, ``"depth_array"`` (headless with ``MUJOCO_GL=egl``) or ``"human"`` |
 | ``width``, ``height``, ``camera_name`` | 640, 480, ``"side"`` | rendering |"""
 
