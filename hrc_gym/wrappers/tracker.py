@@ -40,7 +40,10 @@ and of the noise, which enter ``h = v - v̄(d)`` directly; the perception sweep
 
 :attr:`report` is what the filter assumed, added to ``info`` every step:
 ``tracker_latency`` (s), ``tracker_predicted`` (bool), ``tracker_inflation`` (m, the total
-added to ``r_h``), ``tracker_prediction_bound`` and ``tracker_noise_bound`` (m, its parts).
+added to ``r_h``), ``tracker_prediction_bound`` and ``tracker_noise_bound`` (m, its parts),
+and ``tracker_velocity_bound`` (m/s, ``a_max τ + n_σ σ_v``: the reported velocity's error
+bound, which the inflation does not cover; covering it needs a per-pair shift of the hand
+velocity along ``n`` inside the barrier rows).
 """
 from __future__ import annotations
 
@@ -100,6 +103,8 @@ class HumanTracker:
             "tracker_inflation": self.inflation,
             "tracker_prediction_bound": pred,
             "tracker_noise_bound": noise,
+            # the reported velocity's error bound: NOT covered by the inflation (module docstring)
+            "tracker_velocity_bound": self.hand_acc_bound * tau + self.noise_sigmas * self.velocity_noise,
         }
         self._passthrough = self.ideal and self.radius_margin == 0.0
         self._radii: dict[int, np.ndarray] = {}

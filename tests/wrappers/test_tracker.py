@@ -66,3 +66,36 @@ def test_bad_options():
         HumanTracker(latency_steps=-1)
     with pytest.raises(ValueError, match="position_noise"):
         HumanTracker(position_noise=np.nan)
+
+
+def _approach_wrist_2(tracker):
+    """Track-v0 under TV-ZCBF, the hand approaching wrist 2 at 0.6 m/s: counts per step kind."""
+    import gymnasium as gym
+
+    import hrc_gym  # noqa: F401
+    from hrc_gym.control.unified import UnifiedTaskController
+
+    ctrl = UnifiedTaskController()
+    env = gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"controller": ctrl, "tracker": tracker},
+                   human=("approach", {"link": "wrist_2", "speed": 0.6, "start_time": 1.0}))
+    _, info = env.reset(seed=0)
+    n = {"cost": 0, "robot": 0, "over": 0}
+    for _ in range(450):
+        _, _, _, _, info = env.step(ctrl(info))
+        if info["filter_status"] == "optimal":
+            n["cost"] += info["cost"] > 0
+            n["robot"] += info["cost_robot"] > 0
+            n["over"] += info["contact_force"] > 140.0
+    env.close()
+    return n, info
+
+
+def test_compensation_in_the_physics_latency_5_noise_5mm():
+    # the issue's setting: 5 steps of latency and 5 mm of noise, a hand moving into the arm
+    raw, _ = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005, compensate=False))
+    comp, info = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005))
+    assert raw["cost"] >= 10  # uncompensated: the true margin is violated in optimal steps
+    assert comp["cost"] <= raw["cost"] / 3  # measured 34 -> 3 (the velocity error is not covered)
+    assert raw["robot"] == comp["robot"] == 0 and raw["over"] == comp["over"] == 0
+    assert info["tracker_predicted"] and info["tracker_latency"] == pytest.approx(0.05)
+    assert info["tracker_inflation"] == pytest.approx(0.5 * (150 / 5.6) * 0.05**2 + 4 * 0.005)
