@@ -42,6 +42,7 @@ def _episode(args):
         "scenario": SHORT[env_id], "latency_steps": latency, "noise": noise, "compensate": compensate,
         "seed": seed, "steps": int(len(opt)), "optimal_steps": int(opt.sum()),
         "bad_optimal_steps": int(np.sum(opt & (robot | over))),
+        "cost_optimal_steps": int(np.sum(opt & (np.asarray(S["cost"]) > 0))),
         "cost_robot_steps": int(robot.sum()), "cost_human_steps": int(np.sum(np.asarray(S["cost_human"]) > 0)),
         "over_force_steps": int(over.sum()), "relaxed_steps": int(m["relaxed_steps"]),
         "peak_force": m["peak_contact_force"], "min_true_margin": float(np.nanmin(S["safety_margin"])),
@@ -83,31 +84,56 @@ def table(rows) -> str:
                 vals.append(str(sum(r["bad_optimal_steps"] for r in sel)) if sel else "-")
             cells.append(" / ".join(vals))
         lines.append(f"| {1000 * n:g} | " + " | ".join(cells) + " |")
+    lines += ["", "Any `cost` (robot- or human-caused) in a step the filter called `optimal`, same layout:", ""]
+    lines.append("| noise [mm] \\ latency [steps] | " + " | ".join(str(L) for L in lat) + " |")
+    lines.append("|---" * (len(lat) + 1) + "|")
+    for n in noises:
+        cells = []
+        for L in lat:
+            vals = []
+            for comp in (False, True):
+                sel = [r for r in rows if r["noise"] == n and r["latency_steps"] == L and r["compensate"] == comp]
+                vals.append(str(sum(r["cost_optimal_steps"] for r in sel)) if sel else "-")
+            cells.append(" / ".join(vals))
+        lines.append(f"| {1000 * n:g} | " + " | ".join(cells) + " |")
     lines += ["", "Largest latency (steps) with the guarantee held at every smaller one, per noise:", ""]
     lines.append("| noise [mm] | without compensation | with compensation |")
     lines.append("|---|---|---|")
     off, on = _largest(rows, False), _largest(rows, True)
     for n in noises:
         lines.append(f"| {1000 * n:g} | {off[n]} | {on[n]} |")
-    lines += ["", "Per scenario (bad optimal steps, without / with; relaxed steps with compensation):", ""]
-    lines.append("| scenario | latency | noise [mm] | bad (off / on) | relaxed (on) | cost_human (on) | peak F on [N] |")
-    lines.append("|---|---|---|---|---|---|---|")
+    lines += ["", "Per scenario, without / with compensation: bad optimal steps; any `cost` in an `optimal` step "
+              "(the paper's full condition, which a hand outrunning a misinformed robot breaks: `cost_human`); "
+              "relaxed steps; peak force; tracking RMSE; completion time:", ""]
+    lines.append("| scenario | latency | noise [mm] | bad | cost in optimal | relaxed | peak F [N] | RMSE [mm] | done [s] |")
+    lines.append("|---|---|---|---|---|---|---|---|---|")
+
+    def pair(sel_off, sel_on, key, fmt, agg=sum):
+        out = []
+        for sel in (sel_off, sel_on):
+            vals = [r[key] for r in sel if r[key] == r[key]]
+            out.append(fmt.format(agg(vals)) if vals else "-")
+        return " / ".join(out)
+
     for sc in dict.fromkeys(r["scenario"] for r in rows):
         for L in lat:
             for n in noises:
-                off_r = [r for r in rows if (r["scenario"], r["latency_steps"], r["noise"], r["compensate"]) == (sc, L, n, False)]
-                on_r = [r for r in rows if (r["scenario"], r["latency_steps"], r["noise"], r["compensate"]) == (sc, L, n, True)]
+                key = lambda r, c: (r["scenario"], r["latency_steps"], r["noise"], r["compensate"]) == (sc, L, n, c)  # noqa: E731
+                off_r, on_r = [r for r in rows if key(r, False)], [r for r in rows if key(r, True)]
                 if not on_r:
                     continue
-                lines.append(f"| {sc} | {L} | {1000 * n:g} | {sum(r['bad_optimal_steps'] for r in off_r) if off_r else '-'} / "
-                             f"{sum(r['bad_optimal_steps'] for r in on_r)} | {sum(r['relaxed_steps'] for r in on_r)} | "
-                             f"{sum(r['cost_human_steps'] for r in on_r)} | {max(r['peak_force'] for r in on_r):.0f} |")
+                mean = lambda v: sum(v) / len(v)  # noqa: E731
+                lines.append(f"| {sc} | {L} | {1000 * n:g} | {pair(off_r, on_r, 'bad_optimal_steps', '{}')} | "
+                             f"{pair(off_r, on_r, 'cost_optimal_steps', '{}')} | {pair(off_r, on_r, 'relaxed_steps', '{}')} | "
+                             f"{pair(off_r, on_r, 'peak_force', '{:.0f}', max)} | "
+                             f"{pair([{**r, 'tracking_rmse': 1000 * r['tracking_rmse']} for r in off_r], [{**r, 'tracking_rmse': 1000 * r['tracking_rmse']} for r in on_r], 'tracking_rmse', '{:.1f}', mean)} | "
+                             f"{pair(off_r, on_r, 'completion_time', '{:.1f}', mean)} |")
     return "\n".join(lines) + "\n"
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--latency", type=int, nargs="+", default=[0, 1, 2, 3, 5, 8])
+    ap.add_argument("--latency", type=int, nargs="+", default=[0, 2, 5, 8, 12, 20])
     ap.add_argument("--noise", type=float, nargs="+", default=[0.0, 0.002, 0.005, 0.01])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--scenarios", nargs="+", default=list(SCENARIOS))
