@@ -94,7 +94,8 @@ def make_scenario(
                              "human tracker: give one (HumanTracker(latency_steps=..., position_noise=...))")
         from hrc_gym.wrappers import HumanTracker
 
-        tracker = HumanTracker(latency_steps=sensing_latency, position_noise=sensing_noise)
+        tracker = HumanTracker(latency_steps=sensing_latency, position_noise=sensing_noise,
+                               dt=kwargs.get("control_dt", 0.01))  # compensated (tracker.py)
         filter_kwargs = {**(filter_kwargs if isinstance(filter_kwargs, Mapping) else {}), "tracker": tracker}
     return _make(cls, env_id, safety_filter, filter_kwargs, kwargs)
 

@@ -56,7 +56,11 @@ Ground-truth safety (:class:`~hrc_gym.envs.safety_monitor.SafetyMonitor`):
 ``approach_velocity`` ``v_i`` and ``v_bar`` ``v̄_i`` per capsule (m/s),
 ``safety_margin`` ``min_i (v_i - v̄_i)``, ``force_ratio`` (peak force / ``F_c``) and
 ``cost`` = 1 on a step that violates the safety definition (``v_i < v̄_i - 0.01`` m/s
-or a contact force above ``F_c``), else 0 — the safe-RL convention.
+or a contact force above ``F_c``), else 0 — the safe-RL convention — split into
+``cost_robot`` (the robot's own motion caused it) and ``cost_human`` (the rest), with
+``approach_velocity_robot``, ``penetration_robot``, ``violation_robot`` /
+``violation_human`` and ``contact_force_robot`` / ``contact_force_human``
+(:mod:`hrc_gym.envs.attribution`).
 With ``safety_filter=`` the filter adds its own fields (``filter_*``, ``barrier_*``,
 ``tau_nominal``, ``tau``; see :class:`hrc_gym.wrappers.SafetyFilter`).
 """
@@ -68,7 +72,7 @@ COMMON_ARGS = """
 | ``hand_start_noise`` | 0.02 m | ``U(±hand_start_noise)`` per axis added to ``hand_start`` at reset |
 | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
 | ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` (a mapping) passes its arguments; the filter takes the env's ``body_region`` (a different ``filter_kwargs["body_region"]`` is an error) |
-| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std); an error together with ``filter_kwargs["tracker"]`` |
+| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std), compensated by prediction and sphere inflation (``HumanTracker``); an error together with ``filter_kwargs["tracker"]`` |
 | ``action_scale`` | ``"torque"`` | ``"torque"`` (N m) or ``"normalized"`` (``[-1, 1]`` mapped to ``±tau_max``; a filter then takes the normalized nominal) |
 | ``render_mode`` | None | ``"rgb_array"``, ``"depth_array"`` (headless with ``MUJOCO_GL=egl``) or ``"human"`` |
 | ``width``, ``height`` | 640, 480 | frame size in pixels (ints > 0) |
