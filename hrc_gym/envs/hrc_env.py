@@ -121,6 +121,7 @@ class HRCEnv(MujocoEnv):
         scale = self.region.m_h / float(self.model.body_mass[hb])
         self.model.body_mass[hb] *= scale
         self.model.body_inertia[hb] *= scale
+        mujoco.mj_setConst(self.model, self.data)  # M, body_subtreemass, invweights from the new mass
         self.drive = hand_drive if hand_drive is not None else HandDrive(m_h=self.region.m_h)
         self.contact = HandContactModel(self.model, self.data, self.ix, k=self.region.k, zeta=contact_damping_ratio)
         self._radii = MappingProxyType(dict(zip(names.CAPSULES, self.ix.capsule_radii.tolist())))

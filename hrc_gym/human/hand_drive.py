@@ -33,6 +33,12 @@ class HandDrive:
       effective masses of hand/fingers (0.6 kg), lower arm (2 kg) and upper arm (3 kg).
     * ``kp = 400`` 1/s^2, ``kd = 40`` 1/s: critically damped, natural frequency
       20 rad/s (~3 Hz), the order of the bandwidth of voluntary arm movements.
+      The gains are per unit mass on purpose: the force is ``m_h a_cmd``, so the env
+      (which passes the body region's ``m_h``, the mass it also gives the simulated
+      sphere) keeps the same natural frequency ``sqrt(kp)`` and damping ratio
+      ``kd / (2 sqrt(kp))`` for every region; the stiffness with which the drive holds
+      the body part, ``m_h kp`` N/m, scales with its mass (0.24 kN/m for ``hand_finger``,
+      2.2 kN/m for the paper's 5.6 kg, 30 kN/m for a 75 kg leg).
     * ``f_max = 150`` N: a sustained arm push, of the order of the ISO/TS 15066
       quasi-static force limits for hand and arm (140-160 N, Table A.2).
     * ``v_max = 2.0`` m/s: hand approach speed of ISO 13855 (K = 2000 mm/s).

@@ -5,6 +5,7 @@ import pytest
 
 from hrc_gym.envs.track import TrackEnv
 from hrc_gym.robot import RobotModel
+from hrc_gym.safety.body_regions import BODY_REGIONS
 
 
 def _free_impact(capsule: str, speed: float, k_region: str = "hand"):
@@ -52,6 +53,29 @@ def test_impact_on_a_light_link_uses_its_effective_mass():
     peak, predicted, m_e = _free_impact("gripper", 0.5)
     assert m_e < 2.0  # the gripper end is far lighter than the paper's m_r = 15.4 kg
     assert 0.85 < peak / predicted < 1.15, (peak, predicted, m_e)
+
+
+@pytest.mark.parametrize("region", sorted(BODY_REGIONS))
+def test_every_region_mass_reaches_the_physics(region):
+    """MuJoCo's own mass matrix and subtree mass carry the region's m_h (not the MJCF's 5.6 kg),
+    and the hand drive scales its force with it (same natural frequency for every region)."""
+    env = TrackEnv(human="still", body_region=region)
+    env.reset(seed=0)
+    m, d, ix = env.model, env.data, env.ix
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    m_h = BODY_REGIONS[region].m_h
+    np.testing.assert_allclose(M[np.ix_(ix.hand_qvel, ix.hand_qvel)], m_h * np.eye(3), rtol=1e-12, atol=1e-12)
+    assert m.body_subtreemass[ix.hand_body] == pytest.approx(m_h, rel=1e-12)
+    assert env.contact.m_h == pytest.approx(m_h, rel=1e-12)
+    assert env.drive.m_h == pytest.approx(m_h, rel=1e-12)
+    env.close()
+
+
+@pytest.mark.parametrize("region", sorted(BODY_REGIONS))
+def test_free_impact_peak_force_per_region(region):
+    peak, predicted, m_e = _free_impact("forearm", 0.3, region)
+    assert 0.85 < peak / predicted < 1.15, (region, peak, predicted, m_e)
 
 
 def test_static_push_on_gripper_is_reported_as_F_h():
