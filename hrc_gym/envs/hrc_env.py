@@ -28,7 +28,7 @@ from hrc_gym.envs.safety_monitor import SafetyMonitor
 from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.human import HandCommand, HandDrive, HumanBehaviour, HumanContext, make_behaviour
 from hrc_gym.robot import names
-from hrc_gym.safety.body_regions import BodyRegion, get_region
+from hrc_gym.safety.body_regions import BodyRegion, check_contact_type, get_region
 
 # Observation layout: (name, size, unit). The env docstrings document the same table.
 OBS_LAYOUT: tuple[tuple[str, int, str], ...] = (
@@ -78,6 +78,7 @@ class HRCEnv(MujocoEnv):
         hand_start_noise: float = 0.02,
         hand_drive: HandDrive | None = None,
         contact_damping_ratio: float = 0.05,
+        contact_type: str = "transient",
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
@@ -126,7 +127,8 @@ class HRCEnv(MujocoEnv):
         self.contact = HandContactModel(self.model, self.data, self.ix, k=self.region.k, zeta=contact_damping_ratio)
         self._radii = MappingProxyType(dict(zip(names.CAPSULES, self.ix.capsule_radii.tolist())))
         self.grasp = GraspAssist(self.model, self.data, self.ix)
-        self.monitor = SafetyMonitor(self.region)
+        self.contact_type = check_contact_type(contact_type)  # what the monitor (and a filter) assume
+        self.monitor = SafetyMonitor(self.region, contact_type=self.contact_type, dt=control_dt)
         self.gripper = GripperLogic()
         self.t = 0.0
         self.task_time = 0.0  # the task schedule's clock: paused during physical HRC

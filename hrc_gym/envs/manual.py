@@ -45,9 +45,10 @@ normal force per capsule during the step) and ``contact_force`` (their max);
 ``u_d``; the applied gripper command ``gripper_u``; ``holding_block``; ``diverged``.
 Ground-truth safety (:class:`~hrc_gym.envs.safety_monitor.SafetyMonitor`):
 ``approach_velocity`` ``v_i`` and ``v_bar`` ``v̄_i`` per capsule (m/s),
-``safety_margin`` ``min_i (v_i - v̄_i)``, ``force_ratio`` (peak force / ``F_c``) and
-``cost`` = 1 on a step that violates the safety definition (``v_i < v̄_i - 0.01`` m/s
-or a contact force above ``F_c``), else 0 — the safe-RL convention.
+``safety_margin`` ``min_i (v_i - v̄_i)``, ``force_ratio`` (peak force / the contact's limit)
+and ``cost`` = 1 on a step that violates the safety definition (``v_i < v̄_i - 0.01`` m/s
+or a contact force above its limit: ``F_c`` for a quasi-static contact, ``F_transient`` for a
+transient one), else 0 — the safe-RL convention.
 With ``safety_filter=`` the filter adds its own fields (``filter_*``, ``barrier_*``,
 ``tau_nominal``, ``tau``; see :class:`hrc_gym.wrappers.SafetyFilter`).
 """
@@ -57,6 +58,7 @@ COMMON_ARGS = """
 | ``control_dt`` / ``physics_dt`` | 0.01 / 0.002 s | control period / physics step |
 | ``reset_noise_scale`` | 0.01 rad | joint noise at reset |
 | ``hand_start`` / ``hand_start_noise`` | (0.75, 0.45, 0.35) m / 0.02 m | hand start |
+| ``contact_type`` | ``"transient"`` | the contact the ground-truth monitor (and a filter, which must agree) assumes: ``"transient"`` (the body part may recoil; limit ``F_transient``, ISO/TS 15066 Table A.2 allows 2 × the quasi-static force; the paper's hand keeps 140 N) or ``"quasi_static"`` (clamped; limit ``F_c``, ``m_e = m_r``); the monitor judges a contact quasi-static anyway when the hand touches the table or the contact lasts over 0.5 s |
 | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
 | ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` passes its arguments |\n| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std) |
 | ``render_mode`` | None | ``"rgb_array"``, ``"depth_array"`` (headless with ``MUJOCO_GL=egl``) or ``"human"`` |

@@ -2,11 +2,22 @@
 
 Independent of any filter, from the simulator's true state: for every capsule ``i``,
 the approach velocity ``v_i = ḋ_i`` (eq. 6, with MuJoCo's site positions and velocities, through
-the compiled pair kernel of :mod:`hrc_gym.safety.kernels`) against the
-ISO/TS 15066 boundary ``v̄(d_i)`` (eq. 13) of the env's body region (paper defaults
-``m_r = 15.4`` kg, ``a_b = 0.18`` m/s², ``ε = 0.1``), and the peak contact force of the
-step against ``F_c``. A step *violates* the safety definition (``cost = 1``) if
-``v_i < v̄_i - v_tol`` for some capsule, or a contact force exceeds ``F_c``.
+the compiled pair kernel of :mod:`hrc_gym.safety.kernels`) against the boundary
+``v̄(d_i, m_r,i)`` of the env's body region (:class:`~hrc_gym.safety.contact_boundary.RowBoundary`:
+eq. 13 with ``a_b = 0.18`` m/s², ``ε = 0.1``, continued inside contact), with the robot's
+effective mass ``m_r,i = 1/(J_r M⁻¹ J_rᵀ)`` at the closest point along ``n`` from MuJoCo's own
+site Jacobians and factorised ``M`` (``effective_mass="paper"``: the constant 15.4 kg), and
+the peak contact force of the step against the limit of the contact's type. A step
+*violates* the safety definition (``cost = 1``) if ``v_i < v̄_i - v_tol`` for some capsule, or
+a contact force exceeds its limit.
+
+Contact type, judged per capsule by the rule the filter assumes (ISO/TS 15066, see
+:mod:`hrc_gym.safety.body_regions`): *quasi-static* (limit ``F_c``, ``m_e = m_r``) if the env
+assumes it (``contact_type="quasi_static"``), or the hand is clamped (its sphere touches the
+table top: it cannot recoil), or the contact has lasted longer than 0.5 s; else *transient*
+(limit ``F_transient``, ``1/m_e = 1/m_h + 1/m_r``). A pair whose contact the simulator has
+switched off (the hand holds the EE: a grasp, not a collision) keeps the paper's boundary
+inside contact, as the filter's gripper rows do while the hand holds the EE.
 
 ``v_tol = 0.01`` m/s (4% of the paper's ``|v̄_c| = 0.25`` m/s) absorbs the 100 Hz
 zero-order hold of a filter that enforces the continuous-time condition exactly.
@@ -17,16 +28,32 @@ import mujoco
 import numpy as np
 
 from hrc_gym.envs.scene_index import SceneIndex
-from hrc_gym.safety.body_regions import BodyRegion
+from hrc_gym.safety.body_regions import TRANSIENT_DURATION, BodyRegion, check_contact_type
+from hrc_gym.safety.contact_boundary import DEFAULT_CONTACT_MARGIN, RowBoundary
 from hrc_gym.safety.kernels import pair_kinematics
-from hrc_gym.safety.iso15066 import Boundary
+
+TABLE_GEOM = "table"
+CLAMP_TOL = 1e-3  # m: the hand sphere within this of the table top counts as touching it
 
 
 class SafetyMonitor:
-    def __init__(self, region: BodyRegion, m_r: float = 15.4, a_b: float = 0.18, eps: float = 0.1, v_tol: float = 0.01):
+    def __init__(self, region: BodyRegion, m_r: float = 15.4, a_b: float = 0.18, eps: float = 0.1, v_tol: float = 0.01,
+                 contact_type: str = "transient", effective_mass: str = "per_row",
+                 contact_margin: float | None = DEFAULT_CONTACT_MARGIN, dt: float = 0.01):
         self.region = region
-        self.boundary = Boundary.from_region(region, m_r=m_r, a_b=a_b, eps=eps)
+        self.contact_type = check_contact_type(contact_type)
+        kw = dict(effective_mass=effective_mass, m_r=m_r, a_b=a_b, eps=eps, contact_margin=contact_margin)
+        self.transient = RowBoundary.from_region(region, contact_type="transient", **kw)
+        self.quasi_static = RowBoundary.from_region(region, contact_type="quasi_static", **kw)
+        # A pair whose contact the simulator has switched off (the hand holds the EE) has no
+        # collision to bound: the paper's boundary inside contact (no penetration bound).
+        self.grasped = RowBoundary.from_region(region, contact_type="transient", **{**kw, "contact_margin": None})
+        self.boundary = self.transient.base  # eq. (13)'s parameters
         self.v_tol = float(v_tol)
+        self.dt = float(dt)
+        self._contact_time: np.ndarray | None = None
+        self._table_top: float | None = None
+        self._jac = None
 
     @staticmethod
     def site_velocities(model, data, sites: np.ndarray) -> np.ndarray:
@@ -38,6 +65,26 @@ class SafetyMonitor:
         arm = data.site_xpos[sites] - data.subtree_com[model.body_rootid[body]]
         return cvel[:, 3:] + np.cross(cvel[:, :3], arm)
 
+    def inverse_masses(self, model, data, sites: np.ndarray, t: np.ndarray, n: np.ndarray) -> np.ndarray:
+        """``w_i = J_r M⁻¹ J_rᵀ`` per capsule, ``J_r = -nᵀ((1-t) J_a + t J_b)``, from MuJoCo."""
+        K = sites.shape[0]
+        if self._jac is None or self._jac[0].shape[1] != model.nv:
+            self._jac = (np.zeros((3, model.nv)), np.zeros((3, model.nv)), np.zeros((K, model.nv)), np.zeros((K, model.nv)))
+        ja, jb, J_r, x = self._jac
+        for k in range(K):
+            mujoco.mj_jacSite(model, data, ja, None, int(sites[k, 0]))
+            mujoco.mj_jacSite(model, data, jb, None, int(sites[k, 1]))
+            J_r[k] = -(n[k] @ ((1.0 - t[k]) * ja + t[k] * jb))
+        mujoco.mj_solveM(model, data, x, J_r)
+        return np.einsum("ij,ij->i", J_r, x)
+
+    def hand_clamped(self, model, data, ix: SceneIndex, r_h: float) -> bool:
+        """The hand sphere touches the table top (it cannot recoil downward)."""
+        if self._table_top is None:
+            g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, TABLE_GEOM)
+            self._table_top = -np.inf if g < 0 else float(data.geom_xpos[g, 2] + model.geom_size[g, 2])
+        return bool(data.xpos[ix.hand_body, 2] - r_h <= self._table_top + CLAMP_TOL)
+
     def evaluate(self, model: mujoco.MjModel, data: mujoco.MjData, ix: SceneIndex, r_h: float, peak_forces: np.ndarray) -> dict:
         sites = ix.capsule_sites
         a, b = data.site_xpos[sites[:, 0]], data.site_xpos[sites[:, 1]]
@@ -47,16 +94,28 @@ class SafetyMonitor:
         p = np.broadcast_to(data.xpos[ix.hand_body], (K, 3))
         pv = np.broadcast_to(data.qvel[ix.hand_qvel], (K, 3))
         zero = np.zeros((K, 3))
-        _, _, _, d, _, v, _, _ = pair_kinematics(p, pv, zero, a, va, zero, b, vb, zero, ix.capsule_radii, np.full(K, r_h))
-        v_bar = self.boundary.v_bar(d)
+        t, _, n, d, _, v, _, _ = pair_kinematics(p, pv, zero, a, va, zero, b, vb, zero, ix.capsule_radii, np.full(K, r_h))
+        in_contact = peak_forces > 0.0
+        if self._contact_time is None or self._contact_time.shape[0] != K:
+            self._contact_time = np.zeros(K)
+        self._contact_time = np.where(in_contact, self._contact_time + self.dt, 0.0)
+        quasi = np.full(K, self.contact_type == "quasi_static" or self.hand_clamped(model, data, ix, r_h))
+        quasi |= self._contact_time > TRANSIENT_DURATION
+        with np.errstate(divide="ignore"):
+            m_r = 1.0 / self.inverse_masses(model, data, sites, t, n) if self.transient.per_row else None
+        v_bar = np.where(quasi, self.quasi_static.v_bar(d, m_r), self.transient.v_bar(d, m_r))
+        off = model.pair_margin[ix.capsule_pairs] < 0.0  # HandContactModel.set_enabled(k, False)
+        if off.any():
+            v_bar = np.where(off, self.grasped.v_bar(d, m_r), v_bar)
+        limit = np.where(quasi, self.region.F_c, self.transient.F_lim)
         margin = v - v_bar
-        over_force = float(peak_forces.max()) > self.region.F_c
-        violated = bool(np.any(margin < -self.v_tol) or over_force)
+        ratio = float(np.max(peak_forces / limit))
+        violated = bool(np.any(margin < -self.v_tol) or ratio > 1.0)
         return {
             "distances": d,
             "approach_velocity": v,
             "v_bar": v_bar,
             "safety_margin": float(margin.min()),
-            "force_ratio": float(peak_forces.max()) / self.region.F_c,
+            "force_ratio": ratio,
             "cost": 1.0 if violated else 0.0,
         }

@@ -98,6 +98,8 @@ class RobotState:
     cap_vel: np.ndarray  # (K, 2, 3) m/s
     cap_jac: np.ndarray  # (K, 2, 3, n)
     cap_dJdq: np.ndarray  # (K, 2, 3) classical acceleration at q̈ = 0, m/s^2
+    q_extra: np.ndarray | None = None  # (n_extra,) finger state the state was evaluated at
+    qd_extra: np.ndarray | None = None
 
 
 class RobotModel:
@@ -160,6 +162,7 @@ class RobotModel:
         self._bare_inertia = self.model.inertias[self._tcp_joint].copy()
         self.payload = 0.0
         self._last_state: RobotState | None = None
+        self._geo = None  # buffers of inertia_geometry
 
     @property
     def n_capsules(self) -> int:
@@ -228,7 +231,7 @@ class RobotModel:
             q=qf[:n].copy(), qd=vf[:n].copy(), M=e((n, n)), Minv=e((n, n)), qdd_free=e(n), bias=e(n), damping=self.damping,
             ee_pos=e(3), ee_rot=e((3, 3)), ee_vel=e(3), ee_omega=e(3), J_v=e((3, n)), J_w=e((3, n)),
             ee_dJdq_v=e(3), ee_dJdq_w=e(3), cap_pos=e((K, 2, 3)), cap_vel=e((K, 2, 3)), cap_jac=e((K, 2, 3, n)),
-            cap_dJdq=e((K, 2, 3)),
+            cap_dJdq=e((K, 2, 3)), q_extra=qf[n:].copy(), qd_extra=vf[n:].copy(),
         )
         arm_state(
             st.q, st.qd, data.M, data.nle, data.J, data.dJ, self.damping, self._parent, self._R0, self._t0,
@@ -238,6 +241,26 @@ class RobotModel:
         )
         self._last_key, self._last_state = key, st
         return st
+
+    def inertia_geometry(self, q, q_extra=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(M^-1, cap_pos, cap_jac)`` at ``q`` alone (``crba`` and the joint Jacobians on a
+        second Pinocchio data, then the compiled kernel); does not touch :meth:`compute`'s memo.
+        The TV-ZCBF rows difference the robot's effective mass with it (``safety/tvzcbf.py``)."""
+        if self._geo is None:
+            n, K, nv = self.n, self.n_capsules, self.model.nv
+            e = np.empty
+            self._geo = (self.model.createData(), np.zeros(n), np.zeros(nv), np.zeros((6, nv)),
+                         [e((n, n)), e((n, n)), e(n), e(n), e(3), e((3, 3)), e(3), e(3), e((3, n)), e((3, n)), e(3),
+                          e(3), e((K, 2, 3)), e((K, 2, 3)), e((K, 2, 3, n)), e((K, 2, 3))])
+        data, zn, znv, zJ, out = self._geo
+        qf = self._qf.copy()
+        qf[: self.n] = q
+        qf[self.n:] = 0.0 if q_extra is None else q_extra
+        pin.crba(self.model, data, qf)
+        pin.computeJointJacobians(self.model, data, qf)
+        arm_state(qf[: self.n], zn, data.M, znv, data.J, zJ, self.damping, self._parent, self._R0, self._t0,
+                  self._axis, self._ee_joint, self._ee_local, self._ee_local_rot, self._cap_joint, self._cap_local, *out)
+        return out[1], out[12], out[14]
 
     def gravity(self, q, q_extra=None) -> np.ndarray:
         """``G(q)`` of eq. (1) for the arm joints (N m)."""

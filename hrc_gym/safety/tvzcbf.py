@@ -14,6 +14,23 @@ Differentiating (NOTES.md, "TV-ZCBF row", with the corrected signs of eq. 21):
 
 where ``d̈|_{τ=0}`` is evaluated with the end-point accelerations the robot would have at
 ``τ = 0`` (``J q̈_0 + J̇ q̇``) and the hand's (tracked) acceleration. Rows: ``A τ + a >= 0``.
+
+Beyond the paper (:mod:`hrc_gym.safety.contact_boundary`): ``v̄`` is the row's own
+``v̄(d, w)`` with ``w = 1/m_r,i = A_i J_rᵀ`` (per-row effective mass, the default), continued
+inside contact so that it bounds the penetration. ``v̄`` then depends on the state through
+``w``, and ``ḣ`` gains ``-(∂v̄/∂w) ẇ`` in the drift (it has no ``τ`` term: ``w`` depends on
+``(q, p_h)`` only). ``ẇ`` is a central *directional* difference along the motion,
+
+    ẇ = (w(q + ε q̇, p_h + ε ṗ_h) - w(q - ε q̇, p_h - ε ṗ_h)) / 2ε,   ε = 1e-4 s
+
+(the fingers move along ``q̇_f`` too). Why this and not the analytic
+``ẇ = 2 J̇_r M⁻¹ J_rᵀ - J_r M⁻¹ (C + Cᵀ) M⁻¹ J_rᵀ``: that needs the full ``J̇`` matrix of the
+closest point (``ṅ``, ``ṫ`` and both ends' ``J̇``) and a Coriolis-matrix pass; the difference
+needs two ``crba`` + Jacobian passes (:meth:`RobotModel.inertia_geometry`) and the same
+compiled pair kernel, so it cannot disagree with the row's own ``w``. Its error: ``w`` is
+smooth except where ``t`` clamps (measure zero); the truncation ``ε² |d³w/ds³| / 6`` with
+``|d³w/ds³| ~ |q̇|³ w`` is ~1e-9 w at 1 rad/s, the round-off ~1e-15 w / ε ~ 1e-11 w; both far
+below the 1e-6 of ``tests/safety/test_tvzcbf.py``, which checks the full ``ḣ`` against MuJoCo.
 """
 from __future__ import annotations
 
@@ -22,20 +39,37 @@ import numpy as np
 
 from hrc_gym.safety.barrier import ZeroingBarrier
 from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.contact_boundary import RowBoundary, row_boundary, row_v_c
+from hrc_gym.safety.iso15066 import Boundary
 from hrc_gym.safety.kernels import capsule_sphere_kinematics
-from hrc_gym.safety.iso15066 import Boundary, v_bar_one
+
+W_DOT_STEP = 1e-4  # s, ε of the directional difference of w (module docstring)
 
 
 class TVZCBFSet(ZeroingBarrier):
     """Args:
-    boundary: the velocity boundary ``v̄(d)`` (body region, ``a_b``, ``ε``).
+    boundary: the velocity boundary: a :class:`RowBoundary` (contact type, effective mass,
+        penetration bound), or the paper's :class:`Boundary` (wrapped with the defaults:
+        transient, per-row effective mass, penetration bounded).
     capsule_names, capsule_radii: the robot's link capsules (from :class:`RobotModel`).
     lam: ``λ`` of eq. (19) (paper: 10 1/s).
+    robot: the :class:`RobotModel` that evaluates ``ẇ`` (needed for ``effective_mass="per_row"``).
     """
 
-    def __init__(self, boundary: Boundary, capsule_names, capsule_radii, lam: float = 10.0):
+    def __init__(self, boundary: Boundary | RowBoundary, capsule_names, capsule_radii, lam: float = 10.0, robot=None):
         super().__init__(lam)
-        self.boundary = boundary
+        self.row_boundary = boundary if isinstance(boundary, RowBoundary) else RowBoundary(boundary)
+        self.boundary = self.row_boundary.base
+        if self.row_boundary.per_row and robot is None:
+            raise ValueError("effective_mass='per_row' needs robot=RobotModel() to evaluate the rate of 1/m_r")
+        self.robot = robot
+        # Held EE (hand-guiding, handover): the hand's grasp is not a collision; the simulator
+        # switches the sphere-gripper contact off while the hand holds the EE and until the two
+        # have separated (``HRCEnv.step``). The gripper rows then keep the paper's boundary
+        # inside contact (no penetration bound): set ``holding`` every step (the filter does).
+        self.holding = False
+        self._suspended = False
+        self._grip = tuple(capsule_names).index("gripper") if "gripper" in tuple(capsule_names) else -1
         self.capsule_names = tuple(capsule_names)
         self.capsule_radii = np.asarray(capsule_radii, dtype=float)
         if self.capsule_radii.shape != (len(self.capsule_names),):
@@ -48,28 +82,84 @@ class TVZCBFSet(ZeroingBarrier):
             self._labels_for[S] = tuple(c if S == 1 else f"{c}@{s}" for c in self.capsule_names for s in range(S))
         return self._labels_for[S]
 
+    def inverse_mass(self, Minv, cap_pos, cap_jac, hp, r_h) -> np.ndarray:
+        """``w = J_r M⁻¹ J_rᵀ`` of every row at the given robot and hand positions."""
+        w = np.empty(cap_pos.shape[0] * hp.shape[0])
+        _inverse_mass(cap_pos, cap_jac, Minv, hp, self.capsule_radii, r_h, w)
+        return w
+
+    def reset(self) -> None:
+        """Forget the held-EE state (a new episode)."""
+        self.holding = self._suspended = False
+
+    def w_dot(self, ctx: SafetyContext) -> np.ndarray:
+        """``ẇ`` of every row by the central directional difference (module docstring)."""
+        rs, hands, eps = ctx.robot, ctx.hands, W_DOT_STEP
+        qe, qde = rs.q_extra, rs.qd_extra
+        plus = self.robot.inertia_geometry(rs.q + eps * rs.qd, None if qe is None else qe + eps * qde)
+        w_p = self.inverse_mass(*plus, hands.p + eps * hands.v, hands.r)
+        minus = self.robot.inertia_geometry(rs.q - eps * rs.qd, None if qe is None else qe - eps * qde)
+        w_m = self.inverse_mass(*minus, hands.p - eps * hands.v, hands.r)
+        return (w_p - w_m) / (2.0 * eps)
+
     def terms(self, ctx: SafetyContext):
         rs, hands = ctx.robot, ctx.hands
         labels = self._labels(hands.n)
         N, nq = len(labels), rs.cap_jac.shape[3]
-        e, b = np.empty, self.boundary
-        t, d, v, v_bar, h, drift = e(N), e(N), e(N), e(N), e(N), e(N)
+        e, rb = np.empty, self.row_boundary
+        t, d, v, v_bar, h, drift, w = e(N), e(N), e(N), e(N), e(N), e(N), e(N)
         n, J_r, A = e((N, 3)), e((N, nq)), e((N, nq))
+        w_dot = self.w_dot(ctx) if rb.per_row else np.zeros(N)
+        inv_m_h, F_lim, k, m_floor, a_b, eps, delta, delta_max, v_ret = rb.params()
+        delta_max = np.full(N, delta_max)
+        S, g = hands.n, self._grip
+        self._suspended = self._suspended or self.holding
+        if self._suspended and g >= 0:
+            delta_max[g * S:(g + 1) * S] = np.inf
         _terms(rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_dJdq, ctx.qdd0, ctx.Minv, hands.p, hands.v, hands.a,
-               self.capsule_radii, hands.r, b.v_c, b.a_b, b.eps, b.delta, t, n, d, v, v_bar, h, J_r, A, drift)
-        info = {"d": d, "v": v, "v_bar": v_bar, "t": t, "n": n, "J_r": J_r}
+               self.capsule_radii, hands.r, rb.per_row, 1.0 / rb.base.m_r, w_dot, inv_m_h, F_lim, k, m_floor, a_b, eps,
+               delta, delta_max, v_ret, t, n, d, v, v_bar, h, J_r, A, drift, w)
+        if self._suspended and not self.holding and (g < 0 or d[g * S:(g + 1) * S].min() > 0.0):
+            self._suspended = False  # separated: for d > 0 both boundaries agree, so no lag
+        with np.errstate(divide="ignore"):
+            m_r = 1.0 / w  # inf where the link cannot move along n
+        info = {"d": d, "v": v, "v_bar": v_bar, "t": t, "n": n, "J_r": J_r, "m_r": m_r}
         return h, A, drift, labels, info
 
 
 @numba.njit(cache=True)
-def _terms(cap_pos, cap_vel, cap_jac, cap_dJdq, qdd0, Minv, hp, hv, ha, r_r, r_h, v_c, a_b, eps, delta,
-           t, n, d, v, v_bar, h, J_r, A, drift):
+def _terms(cap_pos, cap_vel, cap_jac, cap_dJdq, qdd0, Minv, hp, hv, ha, r_r, r_h, per_row, w_const, w_dot,
+           inv_m_h, F_lim, k, m_floor, a_b, eps, delta, delta_max, v_ret, t, n, d, v, v_bar, h, J_r, A, drift, w):
     """Eqs. (18), (20), (21) for every pair in one compiled pass: the pair kinematics
-    (``drift`` first receives ``d̈|_{τ=0}``), then ``h = v - v̄(d)`` and
-    ``drift = d̈|_{τ=0} - v̄'(d) v``."""
+    (``drift`` first receives ``d̈|_{τ=0}``), then ``w = A J_rᵀ`` (per row) or ``w_const``,
+    ``h = v - v̄(d, w)`` and ``drift = d̈|_{τ=0} - (∂v̄/∂d) v - (∂v̄/∂w) ẇ``."""
     capsule_sphere_kinematics(cap_pos, cap_vel, cap_jac, cap_dJdq, qdd0, Minv, hp, hv, ha, r_r, r_h, t, n, d, v, drift, J_r, A)
     for i in range(d.shape[0]):
-        vb, vbp = v_bar_one(d[i], v_c, a_b, eps, delta)
+        if per_row:
+            acc = 0.0
+            for c in range(A.shape[1]):
+                acc += A[i, c] * J_r[i, c]
+            w[i] = acc
+        else:
+            w[i] = w_const
+        v_c, dvc = row_v_c(w[i], inv_m_h, F_lim, k, m_floor)
+        vb, vbd, vbc = row_boundary(d[i], v_c, a_b, eps, delta, delta_max[i], v_ret)
         v_bar[i] = vb
         h[i] = v[i] - vb
-        drift[i] -= vbp * v[i]
+        drift[i] -= vbd * v[i] + vbc * dvc * w_dot[i]
+
+
+@numba.njit(cache=True)
+def _inverse_mass(cap_pos, cap_jac, Minv, hp, r_r, r_h, w):
+    """``w_i = J_r M⁻¹ J_rᵀ`` of every (capsule, sphere) row, from positions only."""
+    K, S, nq = cap_pos.shape[0], hp.shape[0], cap_jac.shape[3]
+    z3, zk = np.zeros((S, 3)), np.zeros((K, 2, 3))
+    N = K * S
+    t, d, v, dd = np.empty(N), np.empty(N), np.empty(N), np.empty(N)
+    n, J_r, A = np.empty((N, 3)), np.empty((N, nq)), np.empty((N, nq))
+    capsule_sphere_kinematics(cap_pos, zk, cap_jac, zk, np.zeros(nq), Minv, hp, z3, z3, r_r, r_h, t, n, d, v, dd, J_r, A)
+    for i in range(N):
+        acc = 0.0
+        for c in range(nq):
+            acc += A[i, c] * J_r[i, c]
+        w[i] = acc

@@ -7,9 +7,9 @@ from hrc_gym.errors import UnknownNameError
 from typing import Unpack
 
 from hrc_gym.safety.barrier import Rows
-from hrc_gym.safety.body_regions import BodyRegion, get_region
+from hrc_gym.safety.body_regions import BodyRegion, check_contact_type, get_region
+from hrc_gym.safety.contact_boundary import DEFAULT_CONTACT_MARGIN, RowBoundary
 from hrc_gym.safety.context import SafetyContext
-from hrc_gym.safety.iso15066 import Boundary
 from hrc_gym.safety.ssm import SSMSet
 from hrc_gym.safety.tvzcbf import TVZCBFSet
 from hrc_gym.wrappers.safety_filter import FilterOptions, SafetyFilter
@@ -27,8 +27,13 @@ class TVZCBFFilter(SafetyFilter):
     """The proposed filter: the TV-ZCBF safety set ``T_s`` (eqs. 18-24) in eq. (30).
 
     Args (and those of :class:`SafetyFilter`, :class:`FilterOptions`): ``body_region`` (default ``"hand"``, paper Table I), ``m_r`` (robot
-    effective mass in eq. 8, paper 15.4 kg), ``a_b`` (eq. 11, paper 0.18 m/s²), ``eps``
-    (eq. 13, 0.1), ``lam`` (eq. 19, 10 1/s).
+    effective mass in eq. 8 for ``effective_mass="paper"``, paper 15.4 kg), ``a_b`` (eq. 11, paper 0.18 m/s²), ``eps``
+    (eq. 13, 0.1), ``lam`` (eq. 19, 10 1/s), ``contact_type`` (``"transient"`` / ``"quasi_static"``;
+    default: the env's ``contact_type``, and it must agree with it), ``effective_mass``
+    (``"per_row"``: each row's own ``m_r,i = 1/(J_r M⁻¹ J_rᵀ)``, default; ``"paper"``: the
+    constant ``m_r``), ``contact_margin`` (inside contact the boundary stops the penetration at
+    ``(1 - margin) F_c / k``; ``None`` = the paper's boundary). See
+    :mod:`hrc_gym.safety.contact_boundary`.
     """
 
     name = "tvzcbf"
@@ -42,15 +47,42 @@ class TVZCBFFilter(SafetyFilter):
         a_b: float = 0.18,
         eps: float = 0.1,
         lam: float = 10.0,
+        contact_type: str | None = None,
+        effective_mass: str = "per_row",
+        contact_margin: float | None = DEFAULT_CONTACT_MARGIN,
         **common: Unpack[FilterOptions],
     ):
         super().__init__(env, **common)
         region = body_region if isinstance(body_region, BodyRegion) else get_region(body_region)
-        self.boundary = Boundary.from_region(region, m_r=m_r, a_b=a_b, eps=eps)
-        self.set = TVZCBFSet(self.boundary, self.robot.capsule_names, self.robot.capsule_radii, lam=lam)
+        self.row_boundary = RowBoundary.from_region(
+            region, contact_type=self._contact_type(contact_type), effective_mass=effective_mass, m_r=m_r, a_b=a_b,
+            eps=eps, contact_margin=contact_margin)
+        self.boundary = self.row_boundary.base
+        self.set = TVZCBFSet(self.row_boundary, self.robot.capsule_names, self.robot.capsule_radii, lam=lam, robot=self.robot)
+
+    def _contact_type(self, contact_type: str | None) -> str:
+        """The contact type the filter assumes: the env's (``contact_type`` env kwarg) unless
+        given; given, it must agree with the env's, whose monitor judges by the same rule."""
+        env_type = getattr(self.env.unwrapped, "contact_type", None)
+        if contact_type is None:
+            return "transient" if env_type is None else env_type
+        check_contact_type(contact_type)
+        if env_type is not None and env_type != contact_type:
+            raise ValueError(f"contact_type={contact_type!r} disagrees with the env's contact_type={env_type!r}; "
+                             "the filter and the ground-truth monitor must assume the same contact")
+        return contact_type
 
     def safety_rows(self, ctx: SafetyContext) -> Rows:
         return self.set.rows(ctx)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        self.set.reset()
+        return super().reset(seed=seed, options=options)
+
+    def filter_torque(self, tau_nom, info: dict):
+        # The hand holding the EE (a grasp, not a collision) is a measurement of the cell.
+        self.set.holding = bool(info.get("hand_holding", False))
+        return super().filter_torque(tau_nom, info)
 
 
 class SSMFilter(SafetyFilter):

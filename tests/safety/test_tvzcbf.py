@@ -5,6 +5,7 @@ import pytest
 
 from hrc_gym.robot import RobotModel, names
 from hrc_gym.safety import Boundary
+from hrc_gym.safety.contact_boundary import RowBoundary
 from hrc_gym.safety.barrier import ZeroingBarrier
 from hrc_gym.safety.geometry import distance_rate, segment_distance
 from hrc_gym.safety.tvzcbf import TVZCBFSet
@@ -23,10 +24,25 @@ def _hand_motion(p0, v0, a0):
     return lambda t: (p0 + v0 * t + 0.5 * a0 * t * t, v0 + a0 * t, a0)
 
 
+def mujoco_inverse_mass(m, d, sa, sb, t, n):
+    """``1/m_r = J_r M⁻¹ J_rᵀ`` from MuJoCo's own site Jacobians and factorised ``M`` (no project code)."""
+    ja, jb = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    mujoco.mj_jacSite(m, d, ja, None, m.site(sa).id)
+    mujoco.mj_jacSite(m, d, jb, None, m.site(sb).id)
+    J_r = -(n @ ((1 - t) * ja + t * jb))
+    x = np.zeros(m.nv)
+    mujoco.mj_solveM(m, d, x.reshape(1, -1), J_r.reshape(1, -1))
+    return float(J_r @ x)
+
+
+@pytest.mark.parametrize("effective_mass", ["per_row", "paper"])
 @pytest.mark.parametrize("capsule", names.CAPSULES)
-@pytest.mark.parametrize("regime", ["interior", "end"])
-def test_predicted_h_dot_matches_simulation(robot, capsule, regime):
-    m, d = rigid_arm()
+@pytest.mark.parametrize("regime", ["interior", "end", "contact"])
+def test_predicted_h_dot_matches_simulation(robot, capsule, regime, effective_mass):
+    # Inside contact v̄ bends on the scale of δ_max ~ 1.5 mm (third derivative ~ |v_c|/δ_max^3):
+    # the reference's own central-difference error at 1e-5 s is ~1e-6 rel. (it falls as dt²:
+    # at 2e-6 s 4 of 14 contact cases were still at 1.3e-6), so sample 10x finer.
+    m, d = rigid_arm(1e-6 if regime == "contact" else 1e-5)
     seed = 17 * names.CAPSULES.index(capsule) + (regime == "end")
     rng = np.random.default_rng(seed)
     q_init, qd_init = Q0 + rng.uniform(-0.3, 0.3, 6), rng.uniform(-0.8, 0.8, 6)
@@ -41,10 +57,12 @@ def test_predicted_h_dot_matches_simulation(robot, capsule, regime):
     perp /= np.linalg.norm(perp)
     if regime == "interior":
         p0 = a + 0.4 * (b - a) + perp * (r_r + R_H + 0.12)
+    elif regime == "contact":  # 0.7 mm inside the link: the penetration branch of v̄
+        p0 = a + 0.6 * (b - a) + perp * (r_r + R_H - 0.0007)
     else:
         p0 = b + axis * (r_r + R_H + 0.12) + 0.03 * perp
     motion = _hand_motion(p0, rng.uniform(-0.5, 0.5, 3), rng.uniform(-2, 2, 3))
-    boundary = Boundary.paper()
+    boundary = RowBoundary(Boundary.paper(), effective_mass=effective_mass)
     tau = rng.uniform(-0.3, 0.3, 6) * robot.tau_max + robot.gravity(d.qpos[:6])
 
     def h_measured(m, d, t):
@@ -52,11 +70,14 @@ def test_predicted_h_dot_matches_simulation(robot, capsule, regime):
         (pa, va), (pb, vb) = site_state(m, d, sa), site_state(m, d, sb)
         sd = segment_distance(p, pa, pb, r_r, R_H)
         vel = distance_rate(sd, v, va, vb)
-        return np.array([vel - boundary.v_bar(sd.d), sd.d, float(sd.clamped)])
+        w = mujoco_inverse_mass(m, d, sa, sb, sd.t, sd.n)
+        m_r = np.inf if w == 0.0 else 1.0 / w  # a link that cannot move along n (the base's shoulder)
+        return np.array([vel - boundary.v_bar(sd.d, m_r), sd.d, float(sd.clamped)])
 
     def predicted(m, d, t):
         p, v, acc = motion(t)
-        rows = TVZCBFSet(boundary, robot.capsule_names, robot.capsule_radii).rows(context(robot, d, p, v, acc, R_H))
+        rows = TVZCBFSet(boundary, robot.capsule_names, robot.capsule_radii, robot=robot).rows(
+            context(robot, d, p, v, acc, R_H))
         return np.r_[ZeroingBarrier.h_dot(rows, tau, 10.0)[k], rows.info["h"][k]]
 
     (h_mid, _, clamped), (h_dot_fd, _, _) = central_difference(m, d, tau, h_measured)
