@@ -10,7 +10,14 @@ contact, ``0`` for a quasi-static one, :mod:`hrc_gym.safety.body_regions`):
     1/m_e,i = μ_h + w_i,    v_c,i = -F_lim / sqrt(m_e,i k) = -F_lim sqrt((μ_h + w_i)/k)     (8), (9)
     ∂v_c,i/∂w_i = v_c,i / (2 (μ_h + w_i))
 
-``effective_mass="paper"`` uses the constant ``w = 1/m_r`` (paper: ``m_r = 15.4`` kg).
+``m_r,i`` is floored (smoothly, ``m̃ = ½ (m + m_f + sqrt((m - m_f)² + s²))``, ``s = 1`` kg) at the
+paper's ``m_f = m_r = 15.4`` kg: eq. (7) is a free impact, but the robot is driven during the
+~10 ms impact, and for a light link the drive's push is a large share of the force (measured:
+the gripper, ``m_r,i`` ~1.5 kg, hit a hand with 1.21 F_c in Approach-v0 with the bare per-row
+mass; 0.70 F_c with the floor). So the per-row contact bound ``v̄_c,i`` is never more permissive
+than the paper's and stricter where the link is heavier (forearm up to 49 kg); ``v̄`` keeps eq.
+(13)'s guarantee ``v̄ >= min(v̄_c,i, v̄_b)`` with the row's own ``v̄_c,i``. ``effective_mass="paper"`` uses
+the constant ``w = 1/m_r``.
 
 Inside contact (``d < 0``, penetration ``δ = -d``)
 -------------------------------------------------
