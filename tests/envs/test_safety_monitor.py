@@ -33,7 +33,7 @@ def _still_env(**kw):
 
 
 def test_per_row_robot_mass_is_mujocos_effective_mass_at_the_closest_point():
-    from hrc_gym.robot import RobotModel
+    from hrc_gym.robot import RobotModel, names
     from hrc_gym.safety.kernels import pair_kinematics
 
     env = _still_env()
@@ -49,9 +49,11 @@ def test_per_row_robot_mass_is_mujocos_effective_mass_at_the_closest_point():
     s = robot.compute(d.qpos[ix.arm_qpos], np.zeros(6), d.qpos[ix.finger_qpos], None)
     for k in range(1, K):  # the shoulder capsule is on the first moving body: compare the rest
         J = (1 - t[k]) * s.cap_jac[k, 0] + t[k] * s.cap_jac[k, 1]
-        # MuJoCo inverts the full M (the finger joints' inertial coupling included); the arm
-        # model leaves that coupling out: 0.1% here
-        assert 1.0 / w[k] == pytest.approx(robot.effective_mass(s, J, n[k]), rel=5e-3)
+        # MuJoCo inverts the full M: the finger joints are free DOFs there, locked in the arm
+        # model's 6x6 block, which makes the links next to the fingers a little heavier (5%
+        # at wrist 3 / gripper, 0.1% upstream)
+        tol = 5e-3 if names.CAPSULES[k] not in ("wrist_3", "gripper") else 0.08
+        assert 1.0 / w[k] == pytest.approx(robot.effective_mass(s, J, n[k]), rel=tol)
     env.close()
 
 
