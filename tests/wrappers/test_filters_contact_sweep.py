@@ -1,0 +1,58 @@
+"""The contact sweep (issue 9): stopped hands beside every link capsule, the link driven into them.
+
+5 positions along each link x 2 sides x 2 heights (:mod:`tests.wrappers.contact_sweep`; a
+placement is skipped where the point barely moves or the hand would start in the table or
+touching another link). The guarantee asked for: no contact above the limit in a step the
+filter reports ``optimal``.
+"""
+import numpy as np
+import pytest
+
+from hrc_gym.robot import names
+from tests.wrappers.contact_sweep import run, summary
+
+POSITIONS = (0.1, 0.3, 0.5, 0.7, 0.9)
+
+
+def _sweep(capsules, **filter_kwargs):
+    out = []
+    for cap in capsules:
+        k = names.CAPSULES.index(cap)
+        for t in POSITIONS:
+            for side in (1, -1):
+                for height in (-0.02, 0.02):
+                    infos = run(k, t, side, height, **filter_kwargs)
+                    if infos is not None:
+                        out.append({"cap": cap, **summary(infos)})
+    return out
+
+
+@pytest.fixture(scope="module")
+def sweep():
+    return _sweep(names.CAPSULES)
+
+
+def test_the_sweep_reaches_the_hands(sweep):
+    assert len(sweep) >= 40 and all(s["contact_steps"] > 0 for s in sweep)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "open: a driven heavy link (upper arm, m_r,i >> 15.4 kg) still meets a drive-held hand above "
+    "F_c in optimal steps (16 of 48 cases, up to 1.83 F_c; paper's boundary: 33 of 48, 2.02 F_c). "
+    "The free-impact model (eq. 7) leaves out the drive-held hand's damping and the robot's own "
+    "push, which MuJoCo's contact (impedance 0.99) transmits almost rigidly; the shoulder and most "
+    "forearm placements are also skipped by the driver"))
+def test_no_optimal_step_contact_above_the_limit_beside_every_link(sweep):
+    assert {s["cap"] for s in sweep} == set(names.CAPSULES)
+    assert max(s["max_ratio_optimal"] for s in sweep) <= 1.0
+
+
+def test_the_proposed_boundary_beats_the_papers_on_the_wrists_and_forearm():
+    """Per-row mass + penetration bound against the paper's constant m_r and unbounded contact."""
+    caps = ("forearm", "wrist_1", "wrist_2")
+    ours = _sweep(caps)
+    paper = _sweep(caps, effective_mass="paper", contact_margin=None)
+    bad = lambda sw: sum(s["max_ratio_optimal"] > 1.0 for s in sw)  # noqa: E731
+    assert bad(ours) < bad(paper)
+    assert max(s["max_ratio_optimal"] for s in ours) < max(s["max_ratio_optimal"] for s in paper)
+    assert np.mean([s["max_force"] for s in ours]) < np.mean([s["max_force"] for s in paper])
