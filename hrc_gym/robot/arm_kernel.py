@@ -169,3 +169,23 @@ def arm_state(q, qd, M_upper, nle, J, dJ, damping, parent, R0, t0, axis, ee_join
         for e in range(2):
             _point(J, dJ, o, R, cap_joint[k, e], cap_local[k, e], qd, cap_pos[k, e], cap_jac[k, e], cap_vel[k, e],
                    omega, cap_acc[k, e], alpha)
+
+
+@numba.njit(cache=True)
+def mass_points(q, M_upper, J, parent, R0, t0, axis, cap_joint, cap_local, M, Minv, cap_pos, cap_jac):
+    """``M``, ``M^-1`` and the capsule end points with their Jacobians at ``q`` only (no
+    velocities): what :meth:`RobotModel.inertia_geometry` needs, in one call."""
+    n = q.shape[0]
+    R = np.empty((n, 3, 3))
+    o = np.empty((n, 3))
+    joint_placements(q, parent, R0, t0, axis, R, o)
+    for a in range(n):
+        for b in range(n):
+            M[a, b] = M_upper[a, b] if a <= b else M_upper[b, a]
+    _spd_inverse(M, Minv)
+    zero, dJ = np.zeros(n), np.zeros_like(J)
+    vel, omega, acc, alpha = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for k in range(cap_joint.shape[0]):
+        for e in range(2):
+            _point(J, dJ, o, R, cap_joint[k, e], cap_local[k, e], zero, cap_pos[k, e], cap_jac[k, e], vel, omega,
+                   acc, alpha)

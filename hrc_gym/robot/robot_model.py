@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from hrc_gym.assets import asset_path
 from hrc_gym.robot import names
-from hrc_gym.robot.arm_kernel import arm_state, joint_placements
+from hrc_gym.robot.arm_kernel import arm_state, joint_placements, mass_points
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -242,25 +242,27 @@ class RobotModel:
         self._last_key, self._last_state = key, st
         return st
 
-    def inertia_geometry(self, q, q_extra=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def inertia_geometry(self, q, q_extra=None, slot: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(M^-1, cap_pos, cap_jac)`` at ``q`` alone (``crba`` and the joint Jacobians on a
-        second Pinocchio data, then the compiled kernel); does not touch :meth:`compute`'s memo.
-        The TV-ZCBF rows difference the robot's effective mass with it (``safety/tvzcbf.py``)."""
+        second Pinocchio data, then one compiled call); does not touch :meth:`compute`'s memo.
+        The arrays are this ``slot``'s buffers (0 or 1), overwritten by its next call. The
+        TV-ZCBF rows difference the robot's effective mass with it (``safety/tvzcbf.py``)."""
         if self._geo is None:
-            n, K, nv = self.n, self.n_capsules, self.model.nv
-            e = np.empty
-            self._geo = (self.model.createData(), np.zeros(n), np.zeros(nv), np.zeros((6, nv)),
-                         [e((n, n)), e((n, n)), e(n), e(n), e(3), e((3, 3)), e(3), e(3), e((3, n)), e((3, n)), e(3),
-                          e(3), e((K, 2, 3)), e((K, 2, 3)), e((K, 2, 3, n)), e((K, 2, 3))])
-        data, zn, znv, zJ, out = self._geo
-        qf = self._qf.copy()
+            n, K = self.n, self.n_capsules
+            self._geo = []
+            for _ in range(2):
+                data = self.model.createData()  # data.M, data.J: numpy views of Pinocchio's buffers
+                qf = self._qf.copy()
+                self._geo.append((data, data.M, data.J, np.empty((n, n)), np.empty((n, n)), np.empty((K, 2, 3)),
+                                  np.empty((K, 2, 3, n)), qf, qf[: self.n]))
+        data, M_upper, J, M, Minv, cap_pos, cap_jac, qf, q_arm = self._geo[slot]
         qf[: self.n] = q
         qf[self.n:] = 0.0 if q_extra is None else q_extra
         pin.crba(self.model, data, qf)
         pin.computeJointJacobians(self.model, data, qf)
-        arm_state(qf[: self.n], zn, data.M, znv, data.J, zJ, self.damping, self._parent, self._R0, self._t0,
-                  self._axis, self._ee_joint, self._ee_local, self._ee_local_rot, self._cap_joint, self._cap_local, *out)
-        return out[1], out[12], out[14]
+        mass_points(q_arm, M_upper, J, self._parent, self._R0, self._t0, self._axis, self._cap_joint,
+                    self._cap_local, M, Minv, cap_pos, cap_jac)
+        return Minv, cap_pos, cap_jac
 
     def gravity(self, q, q_extra=None) -> np.ndarray:
         """``G(q)`` of eq. (1) for the arm joints (N m)."""

@@ -63,6 +63,8 @@ class TVZCBFSet(ZeroingBarrier):
         if self.row_boundary.per_row and robot is None:
             raise ValueError("effective_mass='per_row' needs robot=RobotModel() to evaluate the rate of 1/m_r")
         self.robot = robot
+        self._params = self.row_boundary.params()  # the frozen boundary's kernel parameters
+        self._w_const = 1.0 / self.boundary.m_r
         # Held EE (hand-guiding, handover): the hand's grasp is not a collision; the simulator
         # switches the sphere-gripper contact off while the hand holds the EE and until the two
         # have separated (``HRCEnv.step``). The gripper rows then keep the paper's boundary
@@ -96,11 +98,11 @@ class TVZCBFSet(ZeroingBarrier):
         """``ẇ`` of every row by the central directional difference (module docstring)."""
         rs, hands, eps = ctx.robot, ctx.hands, W_DOT_STEP
         qe, qde = rs.q_extra, rs.qd_extra
-        plus = self.robot.inertia_geometry(rs.q + eps * rs.qd, None if qe is None else qe + eps * qde)
-        w_p = self.inverse_mass(*plus, hands.p + eps * hands.v, hands.r)
-        minus = self.robot.inertia_geometry(rs.q - eps * rs.qd, None if qe is None else qe - eps * qde)
-        w_m = self.inverse_mass(*minus, hands.p - eps * hands.v, hands.r)
-        return (w_p - w_m) / (2.0 * eps)
+        plus = self.robot.inertia_geometry(rs.q + eps * rs.qd, None if qe is None else qe + eps * qde, slot=0)
+        minus = self.robot.inertia_geometry(rs.q - eps * rs.qd, None if qe is None else qe - eps * qde, slot=1)
+        out = np.empty(rs.cap_pos.shape[0] * hands.n)
+        _w_dot(*plus, *minus, hands.p, hands.v, eps, self.capsule_radii, hands.r, out)
+        return out
 
     def terms(self, ctx: SafetyContext):
         rs, hands = ctx.robot, ctx.hands
@@ -110,19 +112,18 @@ class TVZCBFSet(ZeroingBarrier):
         t, d, v, v_bar, h, drift, w = e(N), e(N), e(N), e(N), e(N), e(N), e(N)
         n, J_r, A = e((N, 3)), e((N, nq)), e((N, nq))
         w_dot = self.w_dot(ctx) if rb.per_row else np.zeros(N)
-        inv_m_h, F_lim, k, m_floor, a_b, eps, delta, delta_max, v_ret = rb.params()
+        inv_m_h, F_lim, k, m_floor, a_b, eps, delta, delta_max, v_ret = self._params
         delta_max = np.full(N, delta_max)
         S, g = hands.n, self._grip
         self._suspended = self._suspended or self.holding
         if self._suspended and g >= 0:
             delta_max[g * S:(g + 1) * S] = np.inf
         _terms(rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_dJdq, ctx.qdd0, ctx.Minv, hands.p, hands.v, hands.a,
-               self.capsule_radii, hands.r, rb.per_row, 1.0 / rb.base.m_r, w_dot, inv_m_h, F_lim, k, m_floor, a_b, eps,
+               self.capsule_radii, hands.r, rb.per_row, self._w_const, w_dot, inv_m_h, F_lim, k, m_floor, a_b, eps,
                delta, delta_max, v_ret, t, n, d, v, v_bar, h, J_r, A, drift, w)
         if self._suspended and not self.holding and (g < 0 or d[g * S:(g + 1) * S].min() > 0.0):
             self._suspended = False  # separated: for d > 0 both boundaries agree, so no lag
-        with np.errstate(divide="ignore"):
-            m_r = 1.0 / w  # inf where the link cannot move along n
+        m_r = 1.0 / np.maximum(w, 1e-300)  # >= 1e300 kg where the link cannot move along n
         info = {"d": d, "v": v, "v_bar": v_bar, "t": t, "n": n, "J_r": J_r, "m_r": m_r}
         return h, A, drift, labels, info
 
@@ -163,3 +164,13 @@ def _inverse_mass(cap_pos, cap_jac, Minv, hp, r_r, r_h, w):
         for c in range(nq):
             acc += A[i, c] * J_r[i, c]
         w[i] = acc
+
+
+@numba.njit(cache=True)
+def _w_dot(Minv_p, cap_pos_p, cap_jac_p, Minv_m, cap_pos_m, cap_jac_m, hp, hv, eps, r_r, r_h, out):
+    """``(w(q + ε q̇, p + ε ṗ) - w(q - ε q̇, p - ε ṗ)) / 2ε`` for every row, in one call."""
+    w_m = np.empty(out.shape[0])
+    _inverse_mass(cap_pos_p, cap_jac_p, Minv_p, hp + eps * hv, r_r, r_h, out)
+    _inverse_mass(cap_pos_m, cap_jac_m, Minv_m, hp - eps * hv, r_r, r_h, w_m)
+    for i in range(out.shape[0]):
+        out[i] = (out[i] - w_m[i]) / (2.0 * eps)
