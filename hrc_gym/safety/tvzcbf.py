@@ -31,6 +31,13 @@ compiled pair kernel, so it cannot disagree with the row's own ``w``. Its error:
 smooth except where ``t`` clamps (measure zero); the truncation ``ε² |d³w/ds³| / 6`` with
 ``|d³w/ds³| ~ |q̇|³ w`` is ~1e-9 w at 1 rad/s, the round-off ~1e-15 w / ε ~ 1e-11 w; both far
 below the 1e-6 of ``tests/safety/test_tvzcbf.py``, which checks the full ``ḣ`` against MuJoCo.
+
+In contact (``d < 0``) the row takes no credit for the hand accelerating away from the link
+(``n·p̈_h > 0`` is dropped from the drift): the tracked acceleration then contains the contact's
+own reaction on the hand, which vanishes as soon as the robot pushes less, so counting on it let
+a nominal torque push a heavy link into a held hand (measured: 256 N, 1.83 F_c, in a step called
+``optimal``). Outside contact ``ḣ`` is exact; rows without the penetration bound (the paper's
+boundary, ``contact_margin=None``, and the gripper rows while the hand holds the EE) keep it.
 """
 from __future__ import annotations
 
@@ -148,6 +155,12 @@ def _terms(cap_pos, cap_vel, cap_jac, cap_dJdq, qdd0, Minv, hp, hv, ha, r_r, r_h
         v_bar[i] = vb
         h[i] = v[i] - vb
         drift[i] -= vbd * v[i] + vbc * dvc * w_dot[i]
+        if d[i] < 0.0 and delta_max[i] < np.inf:  # in contact, penetration bounded: no credit for
+            # the hand accelerating away (module docstring)
+            s = i % hp.shape[0]
+            a_n = n[i, 0] * ha[s, 0] + n[i, 1] * ha[s, 1] + n[i, 2] * ha[s, 2]
+            if a_n > 0.0:
+                drift[i] -= a_n
 
 
 @numba.njit(cache=True)

@@ -72,7 +72,9 @@ def test_predicted_h_dot_matches_simulation(robot, capsule, regime, effective_ma
         vel = distance_rate(sd, v, va, vb)
         w = mujoco_inverse_mass(m, d, sa, sb, sd.t, sd.n)
         m_r = np.inf if w == 0.0 else 1.0 / w  # a link that cannot move along n (the base's shoulder)
-        return np.array([vel - boundary.v_bar(sd.d, m_r), sd.d, float(sd.clamped)])
+        # in contact the row drops the hand's separating acceleration n·p̈_h > 0 (tvzcbf docstring)
+        credit = max(float(sd.n @ motion(t)[2]), 0.0) if sd.d < 0 and boundary.contact_margin is not None else 0.0
+        return np.array([vel - boundary.v_bar(sd.d, m_r), sd.d, float(sd.clamped), credit])
 
     def predicted(m, d, t):
         p, v, acc = motion(t)
@@ -80,10 +82,10 @@ def test_predicted_h_dot_matches_simulation(robot, capsule, regime, effective_ma
             context(robot, d, p, v, acc, R_H))
         return np.r_[ZeroingBarrier.h_dot(rows, tau, 10.0)[k], rows.info["h"][k]]
 
-    (h_mid, _, clamped), (h_dot_fd, _, _) = central_difference(m, d, tau, h_measured)
+    (h_mid, _, clamped, credit), (h_dot_fd, _, _, _) = central_difference(m, d, tau, h_measured)
     mujoco.mj_resetData(m, d)  # replay the same motion for the prediction at the middle sample
     d.qpos[:6], d.qvel[:6] = q_init, qd_init
     (pred_hdot, pred_h), _ = central_difference(m, d, tau, predicted)
     assert bool(clamped) == (regime == "end")
     assert pred_h == pytest.approx(h_mid, abs=1e-9)
-    assert pred_hdot == pytest.approx(h_dot_fd, rel=1e-6, abs=1e-6)
+    assert pred_hdot == pytest.approx(h_dot_fd - credit, rel=1e-6, abs=1e-6)

@@ -37,10 +37,11 @@ def test_the_sweep_reaches_the_hands(sweep):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "open: a driven heavy link (upper arm, m_r,i >> 15.4 kg) still meets a drive-held hand above "
-    "F_c in optimal steps (16 of 48 cases, up to 1.83 F_c; paper's boundary: 33 of 48, 2.02 F_c). "
-    "The free-impact model (eq. 7) leaves out the drive-held hand's damping and the robot's own "
-    "push, which MuJoCo's contact (impedance 0.99) transmits almost rigidly; the shoulder and most "
+    "open: the upper arm, driven at 0.3 m/s into a drive-held hand, still meets it above F_c in "
+    "optimal steps (8 of 48 cases, up to 1.80 F_c; paper's boundary: 33 of 48, 2.02 F_c). The "
+    "contact (~10 ms) is as fast as the 100 Hz control: after a relaxed braking step the steep "
+    "in-contact boundary credits the separating velocity and lets the nominal push back in, and "
+    "MuJoCo's contact (impedance 0.99) transmits that push almost rigidly; the shoulder and most "
     "forearm placements are also skipped by the driver"))
 def test_no_optimal_step_contact_above_the_limit_beside_every_link(sweep):
     assert {s["cap"] for s in sweep} == set(names.CAPSULES)
