@@ -31,7 +31,7 @@ from hrc_gym.envs.safety_monitor import SafetyMonitor
 from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.human import HandCommand, HandDrive, HumanBehaviour, HumanContext, make_behaviour
 from hrc_gym.robot import names
-from hrc_gym.safety.body_regions import BodyRegion, get_region
+from hrc_gym.safety.body_regions import BodyRegion, check_contact_type, get_region
 from hrc_gym.validate import as_vector
 
 # Observation layout: (name, size, unit). The env docstrings document the same table.
@@ -83,6 +83,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         hand_drive: HandDrive | None = None,
         contact_damping_ratio: float = 0.05,
         action_scale: str = "torque",
+        contact_type: str = "transient",
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
@@ -129,12 +130,14 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         scale = self.region.m_h / float(self.model.body_mass[hb])
         self.model.body_mass[hb] *= scale
         self.model.body_inertia[hb] *= scale
+        mujoco.mj_setConst(self.model, self.data)  # M, body_subtreemass, invweights from the new mass
         self.drive = hand_drive if hand_drive is not None else HandDrive(m_h=self.region.m_h)
         self.contact = HandContactModel(self.model, self.data, self.ix, k=self.region.k, zeta=contact_damping_ratio)
         check_hand_start(self.model, self.data, self.ix, self.home_qpos, self.hand_start, self.contact.r_h)
         self._radii = dict(zip(names.CAPSULES, self.ix.capsule_radii.tolist()))  # a plain dict: picklable (HumanContext copies nothing)
         self.grasp = GraspAssist(self.model, self.data, self.ix)
-        self.monitor = SafetyMonitor(self.region)
+        self.contact_type = check_contact_type(contact_type)  # what the monitor (and a filter) assume
+        self.monitor = SafetyMonitor(self.region, contact_type=self.contact_type, dt=control_dt)
         self.gripper = GripperLogic()
         self.t = 0.0
         self.task_time = 0.0  # the task schedule's clock: paused during physical HRC

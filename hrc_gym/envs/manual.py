@@ -54,9 +54,10 @@ as reported (MuJoCo has reset the state itself), and ``step`` raises ``ResetNeed
 every call. ``reset`` takes no ``options`` (an unknown key raises, naming it).
 Ground-truth safety (:class:`~hrc_gym.envs.safety_monitor.SafetyMonitor`):
 ``approach_velocity`` ``v_i`` and ``v_bar`` ``v̄_i`` per capsule (m/s),
-``safety_margin`` ``min_i (v_i - v̄_i)``, ``force_ratio`` (peak force / ``F_c``) and
-``cost`` = 1 on a step that violates the safety definition (``v_i < v̄_i - 0.01`` m/s
-or a contact force above ``F_c``), else 0 — the safe-RL convention — split into
+``safety_margin`` ``min_i (v_i - v̄_i)``, ``force_ratio`` (peak force / the contact's limit)
+and ``cost`` = 1 on a step that violates the safety definition (``v_i < v̄_i - 0.01`` m/s
+or a contact force above its limit: ``F_c`` for a quasi-static contact, ``F_transient`` for a
+transient one), else 0 — the safe-RL convention — split into
 ``cost_robot`` (the robot's own motion caused it) and ``cost_human`` (the rest), with
 ``approach_velocity_robot``, ``penetration_robot``, ``violation_robot`` /
 ``violation_human`` and ``contact_force_robot`` / ``contact_force_human``
@@ -70,6 +71,7 @@ COMMON_ARGS = """
 | ``control_dt`` / ``physics_dt`` | 0.01 / 0.002 s | control period / physics step |
 | ``reset_noise_scale`` | 0.01 rad | joint noise at reset |
 | ``hand_start_noise`` | 0.02 m | ``U(±hand_start_noise)`` per axis added to ``hand_start`` at reset |
+| ``contact_type`` | ``"transient"`` | the contact the ground-truth monitor (and a filter, which must agree) assumes: ``"transient"`` (the body part may recoil; limit ``F_transient``, ISO/TS 15066 Table A.2 allows 2 × the quasi-static force; the paper's hand keeps 140 N) or ``"quasi_static"`` (clamped; limit ``F_c``, ``m_e = m_r``); the monitor judges a contact quasi-static anyway when the hand touches the table or the contact lasts over 0.5 s |
 | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
 | ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` (a mapping) passes its arguments; the filter takes the env's ``body_region`` (a different ``filter_kwargs["body_region"]`` is an error) |
 | ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std), compensated by prediction and sphere inflation (``HumanTracker``); an error together with ``filter_kwargs["tracker"]`` |

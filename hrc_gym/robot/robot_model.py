@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from hrc_gym.assets import asset_path
 from hrc_gym.robot import names
-from hrc_gym.robot.arm_kernel import arm_state, joint_placements
+from hrc_gym.robot.arm_kernel import arm_state, joint_placements, mass_points
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -98,6 +98,8 @@ class RobotState:
     cap_vel: np.ndarray  # (K, 2, 3) m/s
     cap_jac: np.ndarray  # (K, 2, 3, n)
     cap_dJdq: np.ndarray  # (K, 2, 3) classical acceleration at q̈ = 0, m/s^2
+    q_extra: np.ndarray | None = None  # (n_extra,) finger state the state was evaluated at
+    qd_extra: np.ndarray | None = None
 
 
 class RobotModel:
@@ -160,6 +162,7 @@ class RobotModel:
         self._bare_inertia = self.model.inertias[self._tcp_joint].copy()
         self.payload = 0.0
         self._last_state: RobotState | None = None
+        self._geo = None  # buffers of inertia_geometry
 
     @property
     def n_capsules(self) -> int:
@@ -228,7 +231,7 @@ class RobotModel:
             q=qf[:n].copy(), qd=vf[:n].copy(), M=e((n, n)), Minv=e((n, n)), qdd_free=e(n), bias=e(n), damping=self.damping,
             ee_pos=e(3), ee_rot=e((3, 3)), ee_vel=e(3), ee_omega=e(3), J_v=e((3, n)), J_w=e((3, n)),
             ee_dJdq_v=e(3), ee_dJdq_w=e(3), cap_pos=e((K, 2, 3)), cap_vel=e((K, 2, 3)), cap_jac=e((K, 2, 3, n)),
-            cap_dJdq=e((K, 2, 3)),
+            cap_dJdq=e((K, 2, 3)), q_extra=qf[n:].copy(), qd_extra=vf[n:].copy(),
         )
         arm_state(
             st.q, st.qd, data.M, data.nle, data.J, data.dJ, self.damping, self._parent, self._R0, self._t0,
@@ -238,6 +241,36 @@ class RobotModel:
         )
         self._last_key, self._last_state = key, st
         return st
+
+    def __getstate__(self) -> dict:
+        # inertia_geometry's buffers hold numpy views of Pinocchio Data; a copy of a view no
+        # longer aliases the copied Data, so they are dropped and rebuilt on first use.
+        return {**self.__dict__, "_geo": None}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+
+    def inertia_geometry(self, q, q_extra=None, slot: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(M^-1, cap_pos, cap_jac)`` at ``q`` alone (``crba`` and the joint Jacobians on a
+        second Pinocchio data, then one compiled call); does not touch :meth:`compute`'s memo.
+        The arrays are this ``slot``'s buffers (0 or 1), overwritten by its next call. The
+        TV-ZCBF rows difference the robot's effective mass with it (``safety/tvzcbf.py``)."""
+        if self._geo is None:
+            n, K = self.n, self.n_capsules
+            self._geo = []
+            for _ in range(2):
+                data = self.model.createData()  # data.M, data.J: numpy views of Pinocchio's buffers
+                qf = self._qf.copy()
+                self._geo.append((data, data.M, data.J, np.empty((n, n)), np.empty((n, n)), np.empty((K, 2, 3)),
+                                  np.empty((K, 2, 3, n)), qf, qf[: self.n]))
+        data, M_upper, J, M, Minv, cap_pos, cap_jac, qf, q_arm = self._geo[slot]
+        qf[: self.n] = q
+        qf[self.n:] = 0.0 if q_extra is None else q_extra
+        pin.crba(self.model, data, qf)
+        pin.computeJointJacobians(self.model, data, qf)
+        mass_points(q_arm, M_upper, J, self._parent, self._R0, self._t0, self._axis, self._cap_joint,
+                    self._cap_local, M, Minv, cap_pos, cap_jac)
+        return Minv, cap_pos, cap_jac
 
     def gravity(self, q, q_extra=None) -> np.ndarray:
         """``G(q)`` of eq. (1) for the arm joints (N m)."""
