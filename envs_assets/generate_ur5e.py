@@ -56,6 +56,10 @@ INERTIA = [
 # +-pi as in ur_description's joint_limits.yaml (self-collision).
 TAU_MAX = [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]
 RANGE = [2 * np.pi, 2 * np.pi, np.pi, 2 * np.pi, 2 * np.pi, 2 * np.pi]
+# [UR-DS] joint speed limit 180 deg/s on every joint (rad/s). MuJoCo has no joint speed
+# limit; it is stored as the custom numeric "joint_velocity_limit" (read by RobotModel and
+# by the env's protective stop, hrc_gym/envs/protective_stop.py).
+QD_MAX = [np.pi] * 6
 # Chosen (see README): reflected rotor inertia of the strain-wave-geared joints
 # (~1e-5 kg m^2 rotor x 101^2 for the size-3 joints, ~3e-6 x 101^2 wrists) and a
 # small viscous friction.
@@ -208,6 +212,9 @@ def build() -> str:
       </default>
     </default>
   </default>
+  <custom>
+    <numeric name="joint_velocity_limit" data="{_fmt(QD_MAX)}"/>
+  </custom>
   <worldbody>
     <body name="base" childclass="ur5e">
       <inertial pos="0 0 0.03" mass="4.0" diaginertia="0.00443333156 0.00443333156 0.0072"/>

@@ -16,6 +16,11 @@
     <material name="wood" rgba="0.72 0.55 0.38 1"/>
     <material name="skin" rgba="0.95 0.75 0.62 0.9"/>
   </asset>
+  <custom>
+    <!-- Static obstacles: geoms (boxes or planes) the safety filters keep every link capsule
+         away from (hrc_gym/safety/environment.py); space-separated geom names. -->
+    <text name="static_obstacles" data="table"/>
+  </custom>
   <worldbody>
     <light name="top" pos="0.4 0 2.0" dir="0 0 -1"/>
     <camera name="side" pos="1.6 -1.2 0.9" xyaxes="0.6 0.8 0 -0.25 0.19 0.95"/>

@@ -23,6 +23,9 @@
       </default>
     </default>
   </default>
+  <custom>
+    <numeric name="joint_velocity_limit" data="3.141592654 3.141592654 3.141592654 3.141592654 3.141592654 3.141592654"/>
+  </custom>
   <worldbody>
     <body name="base" childclass="ur5e">
       <inertial pos="0 0 0.03" mass="4.0" diaginertia="0.00443333156 0.00443333156 0.0072"/>

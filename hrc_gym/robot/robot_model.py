@@ -134,6 +134,9 @@ class RobotModel:
         self.tau_max = np.array([mj.actuator(a).ctrlrange[1] for a in names.ARM_MOTORS])
         self.q_min = np.array([mj.joint(j).range[0] for j in names.ARM_JOINTS])
         self.q_max = np.array([mj.joint(j).range[1] for j in names.ARM_JOINTS])
+        # Joint speed limits (rad/s): the custom numeric "joint_velocity_limit" (MuJoCo has none).
+        vid = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_NUMERIC, "joint_velocity_limit")
+        self.qd_max = np.array(mj.numeric_data[mj.numeric_adr[vid]: mj.numeric_adr[vid] + self.n]) if vid >= 0 else np.full(self.n, np.inf)
         self.damping = np.array(self.model.damping[: self.n])
         self._ee_fid = self.model.getFrameId(names.EE_SITE)
         # Every point the safety layer needs (TCP, then the capsule ends) as (parent joint,

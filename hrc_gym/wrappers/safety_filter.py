@@ -20,10 +20,21 @@ State comes from the model it was given (``robot=``) applied to the env's measur
 in ``info`` (``q``, ``qd``, ``F_h``, ``T_h``); the human from a :class:`HumanTracker`
 (true state by default; latency/noise on request). Never from env internals.
 
+Every filter (``"none"`` too) adds the *hard rows* of :class:`~hrc_gym.safety.hard_set.HardRows`
+(``hard_rows=``; default on): joint speed and position limits and a margin of every link
+capsule from the static scene (the table). They are never relaxed for the human-safety rows.
+
 Solver failure never crashes and never returns an unchecked torque: the QP layer
-verifies the solution, else solves a relaxed problem (slack on the rows, flagged
-``"relaxed"``), else returns the documented *fallback*: a joint-space brake
-``τ = C q̇ + G + D q̇ - M K_b q̇`` (``K_b = 10`` 1/s), clipped to the limits (``"fallback"``).
+verifies the solution, else solves a relaxed problem (slack on the human-safety rows only,
+flagged ``"relaxed"``; the hard rows get slack only if they and the torque box conflict),
+else returns the documented *fallback*: a joint-space brake ``q̈_b = -K_b q̇``
+(``K_b = 10`` 1/s) saturated to the joint rows' acceleration box,
+``τ = M (q̈_b - q̈_0)`` (``= C q̇ + G + D q̇ + M q̈_b`` without a wrench), clipped to the
+torque limits (``"fallback"``). ``filter_hard_slack`` reports how far the returned torque
+violates the hard rows (0 when they hold). Where the hard rows and the human-safety rows
+cannot all hold although the human-safety rows alone could (the paper's Remark 2: the hand
+and, e.g., the table trap the robot), ``filter_trapped`` is True and ``filter_trapped_rows``
+names the violated human rows and the active hard rows.
 
 ``info`` gains, every step: ``filter``, ``filter_status``, ``filter_stage`` (where the torque
 came from: ``"hint"`` = the nominal torque, no row active; ``"warm"`` = the last solution's
@@ -50,6 +61,7 @@ from hrc_gym.robot import RobotModel
 from hrc_gym.safety.assemble import distance_to, task_distance
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.hard_set import HardRows, HardSet
 from hrc_gym.safety.qp import QPProblem, QPSolver
 from hrc_gym.wrappers.tracker import HumanTracker
 
@@ -78,6 +90,7 @@ class FilterOptions(TypedDict, total=False):
     tracker: HumanTracker | None
     solver: str | None
     joint_weight: np.ndarray | None
+    hard_rows: HardRows | None
 
 
 class SafetyFilter(gym.Wrapper):
@@ -93,6 +106,7 @@ class SafetyFilter(gym.Wrapper):
         tracker: HumanTracker | None = None,
         solver: str | None = None,
         joint_weight: np.ndarray | None = None,
+        hard_rows: HardRows | None = None,
     ):
         super().__init__(env)
         if objective not in OBJECTIVES:
@@ -109,6 +123,10 @@ class SafetyFilter(gym.Wrapper):
         if self.W.shape != (n, n):
             raise ValueError(f"joint_weight must be ({n}, {n}), got {self.W.shape}")
         self._lb, self._ub = -self.robot.tau_max, self.robot.tau_max.copy()
+        if hard_rows is not None and not isinstance(hard_rows, HardRows):
+            raise ValueError(f"hard_rows must be a HardRows (or None for the defaults), got {hard_rows!r}")
+        self.hard = HardSet(HardRows() if hard_rows is None else hard_rows, self.robot)
+        self._probe: QPSolver | None = None  # the trap test's solver (relaxed steps only)
         self._no_rows, self._no_rhs = np.zeros((0, n)), np.zeros(0)
         self._info: dict[str, Any] | None = None
         self.last_problem = self.last_result = None  # the latest QP (eq. 30) and its result
@@ -157,9 +175,25 @@ class SafetyFilter(gym.Wrapper):
             P, q = distance_to(tau_nom, self.W)
         return mode, P, q, self._no_rows, self._no_rhs
 
-    def _brake(self, s) -> np.ndarray:
+    def _brake(self, ctx: SafetyContext) -> np.ndarray:
         """The documented fallback torque (module docstring)."""
-        return s.bias + s.damping * s.qd - s.M @ (BRAKE_GAIN * s.qd)
+        lo, hi = self.hard.accel_bounds(ctx, self.robot.n)
+        qdd = np.minimum(np.maximum(-BRAKE_GAIN * ctx.robot.qd, lo), hi)
+        return ctx.robot.M @ (qdd - ctx.qdd0)
+
+    def _trapped(self, prob: QPProblem, res, labels: tuple[str, ...], m_soft: int) -> tuple[str, ...]:
+        """Remark 2: the labels of the violated human rows and the active hard rows if the
+        human rows alone are feasible but not together with the hard rows, else ()."""
+        soft_bad = np.flatnonzero(res.slack[:m_soft] > self.qp.tol)
+        if res.status != "relaxed" or prob.m == m_soft or not soft_bad.size:
+            return ()
+        if self._probe is None:
+            self._probe = QPSolver(self.qp.solver)
+        alone = QPProblem.trusted(prob.P, prob.q, prob.G[:m_soft], prob.h[:m_soft], prob.A, prob.b, prob.lb, prob.ub)
+        if self._probe.solve(alone, fallback=prob.lb * 0.0).status != "optimal":
+            return ()  # Assumption 1 fails by itself (e.g. a hand too fast): not a trap
+        hard_active = m_soft + np.flatnonzero(res.residual[m_soft:] >= -ACTIVE_TOL)
+        return tuple(labels[i] for i in np.concatenate([soft_bad, hard_active]))
 
     def filter_torque(self, tau_nom: np.ndarray, info: dict) -> dict[str, Any]:
         """The filter alone: measurements ``info`` (of the current state) and a nominal torque
@@ -169,15 +203,23 @@ class SafetyFilter(gym.Wrapper):
         s = self.robot.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"), info.get("payload", 0.0))
         ctx = SafetyContext.build(s, info["F_h"], info["T_h"], self.tracker.observe(info))
         t1 = time.perf_counter()
-        rows = self.safety_rows(ctx)
+        rows, hard = self.safety_rows(ctx), self.hard.rows(ctx)
         t2 = time.perf_counter()
         mode, P, q, A_eq, b_eq = self._objective(tau_nom, ctx)
-        # Eq. (30): G = -A_s, h = a_s (rows A_s τ + a_s >= 0); Rows hold float64 arrays.
-        prob = QPProblem.trusted(P, q, -rows.A, rows.a, A_eq, b_eq, self._lb, self._ub)
+        # Eq. (30): G = -A_s, h = a_s (rows A_s τ + a_s >= 0); Rows hold float64 arrays. The
+        # hard rows follow the safety rows, marked hard (never relaxed for them).
+        labels, mask = rows.labels, None
+        if hard.m:
+            A_s, a_s = np.vstack([rows.A, hard.A]), np.concatenate([rows.a, hard.a])
+            labels, mask = rows.labels + hard.labels, np.arange(rows.m + hard.m) >= rows.m
+            prob = QPProblem.trusted(P, q, -A_s, a_s, A_eq, b_eq, self._lb, self._ub, mask)
+        else:
+            prob = QPProblem.trusted(P, q, -rows.A, rows.a, A_eq, b_eq, self._lb, self._ub)
         # The nominal torque minimises the objective without the safety rows (exactly, for
         # "task"/"joint"; for "paper" it is the controller's eq. (33) optimum): stage 0 hint.
-        res = self.qp.solve(prob, fallback=lambda: self._brake(s), hint=tau_nom)
+        res = self.qp.solve(prob, fallback=lambda: self._brake(ctx), hint=tau_nom)
         t3 = time.perf_counter()
+        trapped = self._trapped(prob, res, labels, rows.m) if res.status == "relaxed" and hard.m else ()
         self.last_problem, self.last_result = prob, res
         tau = res.x
         dtau = tau - tau_nom
@@ -196,7 +238,10 @@ class SafetyFilter(gym.Wrapper):
             "tau_nominal": tau_nom,
             "tau": tau.copy(),
             "filter_correction": math.sqrt(dtau @ dtau),
-            "filter_active": _active(rows.labels, res.residual),
+            "filter_active": _active(labels, res.residual),
+            "filter_hard_slack": float(res.slack[rows.m:].max()) if hard.m else 0.0,
+            "filter_trapped": bool(trapped),
+            "filter_trapped_rows": trapped,
         }
         for k, v in rows.info.items():
             if k in _BARRIER_KEYS:

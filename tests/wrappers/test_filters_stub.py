@@ -1,6 +1,8 @@
 """Filter wrappers on a MuJoCo-free stub env."""
 import gymnasium as gym
 import numpy as np
+
+from hrc_gym.safety.hard_set import HardRows
 import pytest
 
 from hrc_gym.errors import UnknownNameError
@@ -25,10 +27,22 @@ def test_no_active_constraint_returns_nominal_unchanged(cls, objective):
 
 
 def test_nominal_outside_limits_is_clipped():
-    env = NoFilter(StubEnv(), robot=ROBOT, objective="joint")
+    env = NoFilter(StubEnv(), robot=ROBOT, objective="joint", hard_rows=HardRows.off())
     env.reset(seed=0)
     env.step(np.array([500.0, 0, 0, 0, 0, -90.0]))
     np.testing.assert_allclose(env.unwrapped.received[-1], [150.0, 0, 0, 0, 0, -28.0], atol=1e-6)
+
+
+def test_default_hard_rows_keep_the_joint_speed_rows():
+    # -28 N m on the light wrist 3 from rest: -903 rad/s², 9 rad/s after one 10 ms step; the
+    # speed row allows q̈ >= -qd_lam (q̇_max + q̇) only
+    env = NoFilter(StubEnv(), robot=ROBOT, objective="joint")
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([0.0, 0, 0, 0, 0, -28.0]))
+    s = ROBOT.compute(StubEnv().q, np.zeros(6))
+    qdd = s.Minv @ env.unwrapped.received[-1] + s.qdd_free
+    assert qdd[5] >= -50.0 * 0.95 * np.pi - 1e-6
+    assert "qd_lim:joint6-" in info["filter_active"] and info["filter_status"] == "optimal"
 
 
 def test_fast_approaching_hand_activates_tvzcbf_rows_and_changes_tau():

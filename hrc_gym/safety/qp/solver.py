@@ -10,14 +10,17 @@ not checked; it goes through three stages:
    ``G_i x - h_i <= tol·(1 + |h_i| + |G_i|·|x|)`` and ``|A_j x - b_j| <= tol·(1 + |b_j| +
    |A_j|·|x|)`` (a per-row *absolute* tolerance scaled by the row's magnitude).
    Verified -> ``"optimal"``.
-2. **relaxed** QP (hard QP infeasible, solver error, or candidate not verified), always
-   feasible when ``lb <= ub``: slacks ``s >= 0`` with ``G τ - s <= h`` and ``e`` with
-   ``A τ - e = b``, objective + ``w (‖s‖² + 10 ‖e‖²)``, where
+2. **relaxed** QP (hard QP infeasible, solver error, or candidate not verified)
+   (:mod:`hrc_gym.safety.qp.relax`): slacks ``s >= 0`` with ``G τ - s <= h`` on the *soft*
+   rows only (``problem.hard`` marks the rows that are never relaxed: joint limits, the
+   static scene) and ``e`` with ``A τ - e = b``, objective + ``w (‖s‖² + 10 ‖e‖²)``, where
    ``w = relax_weight · max(1, max|P|)`` (scaled so a badly scaled task term cannot out-weigh
-   the slacks). ``e`` is eliminated exactly (``e = Aτ - b`` gives ``+20w AᵀA`` and
-   ``-20w Aᵀb``), and ``s`` gets the finite bound ``s <= |G|·max(|lb|,|ub|) + |h| + 1``, which
-   no optimal slack can reach, so every backend sees a plain box-bounded QP. ->
-   ``"relaxed"``, ``slack`` = true violations of the original rows at ``x``.
+   the slacks). If that has no verified solution (the hard rows and the box conflict), once
+   more with slack on every row, the hard ones weighted ``HARD_WEIGHT`` (100) times more:
+   always feasible when ``lb <= ub``. A relaxed QP the backend fails on (DAQP's iteration
+   limit, measured on 39-row problems) is passed to Clarabel. -> ``"relaxed"``, ``slack`` = true violations of the
+   original rows at ``x``, ``message`` names the violated rows (and says when hard rows are
+   among them).
 3. **fallback**: ``clip(fallback, lb, ub)`` (non-finite entries of ``fallback`` -> 0).
    Non-finite problem data skip straight to this stage.
 
@@ -75,6 +78,7 @@ from hrc_gym.errors import UnknownNameError
 from .check import NONFINITE, Checked, accepted, bad_rows, check, data_finite, why
 from .backend_clarabel import ClarabelBackend
 from .kkt import SINGULAR, active_set, search
+from .relax import relaxed_problem
 from .backend_qpsolvers import QPSOLVERS_NAMES, QpsolversBackend
 
 try:
@@ -121,6 +125,7 @@ class QPProblem:
     b: np.ndarray
     lb: np.ndarray
     ub: np.ndarray
+    hard: np.ndarray | None = None  # (m,) bool: rows never relaxed in stage 2a (None: none)
 
     def __post_init__(self) -> None:
         n = np.shape(self.q)[0] if np.ndim(self.q) == 1 else -1
@@ -138,12 +143,17 @@ class QPProblem:
             raise ValueError(
                 "QPProblem shapes: P %s q %s G %s h %s A %s b %s lb %s ub %s" % tuple(
                     np.shape(getattr(self, k)) for k in ("P", "q", "G", "h", "A", "b", "lb", "ub")))
+        if self.hard is not None:
+            hard = np.asarray(self.hard, dtype=bool).reshape(-1)
+            if hard.shape != (m,):
+                raise ValueError(f"QPProblem.hard must have shape ({m},), got {hard.shape}")
+            object.__setattr__(self, "hard", hard)
 
     @classmethod
-    def trusted(cls, P, q, G, h, A, b, lb, ub) -> QPProblem:
+    def trusted(cls, P, q, G, h, A, b, lb, ub, hard=None) -> QPProblem:
         """Construct without conversion or shape checks: for callers (the filter's hot
         path) that already hold float64 arrays of consistent shapes."""
-        return trusted(cls, P=P, q=q, G=G, h=h, A=A, b=b, lb=lb, ub=ub)
+        return trusted(cls, P=P, q=q, G=G, h=h, A=A, b=b, lb=lb, ub=ub, hard=hard)
 
     @classmethod
     def make(cls, P, q, lb, ub, G=None, h=None, A=None, b=None) -> QPProblem:
@@ -205,7 +215,7 @@ def _finite_or_none(pb: QPProblem) -> QPProblem | None:
         return None
     big = np.abs(pb.G) @ np.maximum(np.abs(pb.lb), np.abs(pb.ub)) + 1.0
     return QPProblem(pb.P, pb.q, pb.G, np.where(np.isinf(pb.h), big, pb.h), pb.A, pb.b,
-                     pb.lb, pb.ub)
+                     pb.lb, pb.ub, pb.hard)
 
 
 def _max(v) -> float:
@@ -226,6 +236,7 @@ class QPSolver:
         self._guess: tuple[np.ndarray, np.ndarray] | None = None  # active set of the last solve
         self._warm_first = False  # try it before the hint (it won last time)
         self._no_guess = (np.zeros(0, dtype=np.int64), np.zeros(self.n, dtype=np.int8))
+        self._robust = None  # Clarabel for a relaxed QP the backend fails on (built when first needed)
         if self.solver == "clarabel":
             self._backend = ClarabelBackend()
         elif self.solver == "daqp":
@@ -313,15 +324,28 @@ class QPSolver:
             return self._result(chk, "optimal", t0, "")
         else:
             reason = f"hard QP solution not verified ({why(pb, chk, tol)})"
-        # 2. relaxed QP
-        x, msg = _call(self._backend, self._relaxed(pb))
-        chk = check(pb, x, n, tol)
+        # 2. relaxed QP: (a) slack on the soft rows only, then (b) on every row
+        hard = pb.hard is not None and bool(pb.hard.any())
+        for soften_hard in ((False, True) if hard else (True,)):
+            args = relaxed_problem(pb, self.relax_weight, soften_hard)
+            x, msg = _call(self._backend, args)
+            if x is None and self.solver != "clarabel":  # e.g. DAQP's iteration limit: interior point
+                self._robust = self._robust or ClarabelBackend()
+                x, msg = _call(self._robust, args)
+            chk = check(pb, x, n, tol)
+            if chk is not None and not (hard and not soften_hard and bad_rows(
+                    pb.G[pb.hard], pb.h[pb.hard], chk.r_in[pb.hard], chk.x, tol).size):
+                break
+            if hard and not soften_hard:
+                reason += "; the hard rows and the box admit no solution"
         if chk is None:
             return self._fallback(problem, fallback, t0, f"{reason}; relaxed QP failed ({msg})")
         bad_in = bad_rows(pb.G, pb.h, chk.r_in, chk.x, tol)
         bad_eq = bad_rows(pb.A, pb.b, np.abs(pb.A @ chk.x - pb.b), chk.x, tol)
         parts = [f"violated inequality rows {bad_in.tolist()} (max {chk.slack.max():.3g})"
                  if bad_in.size else "no inequality row violated"]
+        if hard and pb.hard[bad_in].any():
+            parts.append(f"hard rows among them: {[int(i) for i in bad_in if pb.hard[i]]}")
         if bad_eq.size:
             parts.append(f"violated equality rows {bad_eq.tolist()} (max {chk.eq:.3g})")
         return self._result(chk, "relaxed", t0, f"relaxed: {'; '.join(parts)}; {reason}", "relaxed")
@@ -366,23 +390,6 @@ class QPSolver:
 
     def _result(self, chk: Checked, status: str, t0: float, message: str, stage: str = "solver") -> QPResult:
         return QPResult(chk.x, status, chk.slack, chk.eq, chk.r_in, time.perf_counter() - t0, self.solver, message, stage)
-
-    def _relaxed(self, pb: QPProblem):
-        """Relaxed QP in the variables z = [τ; s] (equality slack e eliminated)."""
-        n, m = pb.n, pb.m
-        w = self.relax_weight * max(1.0, float(np.max(np.abs(pb.P))))
-        P = np.zeros((n + m, n + m))
-        P[:n, :n] = pb.P
-        q = np.zeros(n + m)
-        q[:n] = pb.q
-        if pb.p:
-            P[:n, :n] += (20.0 * w) * (pb.A.T @ pb.A)
-            q[:n] -= (20.0 * w) * (pb.A.T @ pb.b)
-        P[n:, n:] = (2.0 * w) * np.eye(m)
-        G = np.hstack([pb.G, -np.eye(m)])
-        s_ub = np.abs(pb.G) @ np.maximum(np.abs(pb.lb), np.abs(pb.ub)) + np.abs(pb.h) + 1.0
-        return (P, q, G, pb.h, np.zeros((0, n + m)), np.zeros(0),
-                np.concatenate([pb.lb, np.zeros(m)]), np.concatenate([pb.ub, s_ub]))
 
     def _fallback(self, pb, fallback, t0, reason) -> QPResult:
         if callable(fallback):

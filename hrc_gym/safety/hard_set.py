@@ -1,0 +1,103 @@
+"""HardSet: the rows every filter adds to its QP and never relaxes (beyond the paper).
+
+The robot's joint speed and position limits (:mod:`hrc_gym.safety.limits`) and the static
+scene (:mod:`hrc_gym.safety.environment`), configured by :class:`HardRows`. They are the
+same for every filter (``tvzcbf``, ``ssm`` and ``none`` = method I: the robot's own limits
+are not human safety, but no filter may break them either). In the QP they are marked
+``QPProblem.hard``: stage 2 relaxes the human-safety rows first and these only where the
+hard rows and the torque box themselves conflict (:mod:`hrc_gym.safety.qp.relax`).
+
+Rows that no torque in the box can violate (``a - |A| τ_max > 0``) are dropped before the QP
+(exact: they can be neither violated nor active), so far from every limit the QP is the
+paper's eq. (30) unchanged.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hrc_gym._trusted import trusted
+from hrc_gym.safety.barrier import Rows
+from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.environment import EnvironmentSet, StaticScene
+from hrc_gym.safety.limits import JointPositionLimit, JointVelocityLimit
+
+
+@dataclass(frozen=True)
+class HardRows:
+    """Which hard rows a filter adds, and their parameters.
+
+    ``joint_velocity``: ``|q̇_j| <= qd_scale · qd_max,j`` (the model's speed limit, π rad/s on the
+    UR5e; below 1 so the env's protective stop at the limit itself is not reached).
+    ``joint_position``: ``q_min + q_margin <= q <= q_max - q_margin`` (rad).
+    ``environment``: every capsule but ``exclude`` keeps ``env_margin`` (m) from the static
+    obstacles of ``scene`` (MJCF path; default the packaged ``scene.xml``).
+    ``gamma`` (1/s): velocity-damper gain of the position-type rows; ``lam`` (1/s): their ZCBF
+    gain; ``qd_lam`` (1/s): the ZCBF gain of the speed rows (``q̈ <= qd_lam (q̇_max - q̇)``; with
+    the 100 Hz zero-order hold ``qd_lam · dt <= 1`` cannot overshoot to first order).
+    """
+
+    joint_velocity: bool = True
+    joint_position: bool = True
+    environment: bool = True
+    qd_scale: float = 0.95
+    q_margin: float = 0.05
+    env_margin: float = 0.01
+    gamma: float = 5.0
+    lam: float = 10.0
+    qd_lam: float = 50.0
+    exclude: tuple[str, ...] = ("shoulder",)
+    scene: str | None = None
+
+    def __post_init__(self) -> None:
+        if not 0 < self.qd_scale <= 1:
+            raise ValueError(f"HardRows.qd_scale must be in (0, 1], got {self.qd_scale}")
+
+    @classmethod
+    def off(cls) -> "HardRows":
+        """No hard rows (the paper's QP exactly)."""
+        return cls(joint_velocity=False, joint_position=False, environment=False)
+
+
+class HardSet:
+    """The hard rows of one robot (``robot``: a :class:`~hrc_gym.robot.RobotModel`)."""
+
+    def __init__(self, config: HardRows, robot):
+        self.config = c = config
+        self.sets = []
+        self.boxes = []  # the joint sets: boxes in q̈ (accel_bounds) for the fallback brake
+        if c.joint_velocity:
+            self.boxes.append(JointVelocityLimit(c.qd_scale * robot.qd_max, lam=c.qd_lam))
+        if c.joint_position:
+            self.boxes.append(JointPositionLimit(robot.q_min, robot.q_max, margin=c.q_margin, gamma=c.gamma, lam=c.lam))
+        self.sets.extend(self.boxes)
+        self.environment = None
+        if c.environment:
+            scene = StaticScene.from_mjcf(c.scene)
+            self.environment = EnvironmentSet(scene, robot.capsule_names, robot.capsule_radii, margin=c.env_margin,
+                                              gamma=c.gamma, lam=c.lam, exclude=tuple(c.exclude))
+            self.sets.append(self.environment)
+        self.tau_max = np.asarray(robot.tau_max, dtype=float)
+        self._empty = Rows.empty(robot.n)
+
+    def rows(self, ctx: SafetyContext) -> Rows:
+        """Every hard row that some torque in the box could violate (module docstring)."""
+        if not self.sets:
+            return self._empty
+        parts = [s.rows(ctx) for s in self.sets]
+        A = np.vstack([r.A for r in parts])
+        a = np.concatenate([r.a for r in parts])
+        labels = sum((r.labels for r in parts), ())
+        h = np.concatenate([r.info["h"] for r in parts])
+        keep = np.flatnonzero(a - np.abs(A) @ self.tau_max <= 0.0)
+        return trusted(Rows, A=A[keep], a=a[keep], labels=tuple(labels[i] for i in keep), equality=False,
+                       info={"h": h[keep]})
+
+    def accel_bounds(self, ctx: SafetyContext, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``lo <= q̈ <= hi`` allowed by the joint rows (``±inf`` without any)."""
+        lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+        for box in self.boxes:
+            l, u = box.accel_bounds(ctx)
+            lo, hi = np.maximum(lo, l), np.minimum(hi, u)
+        return lo, hi
