@@ -16,7 +16,14 @@ Every control step:
    where the human guided it) and blends it out (min-jerk, ``return_time``) when the
    segment ends, i.e. when the gripper command ``u_d`` next changes; ``replan="return"``
    blends it out right away.
-4. The unified task set ``T_t`` (eqs. 25-26) and the orientation set ``T_c`` (eq. 32)
+4. Recovery (beyond the paper; ``recover_error=``): after a step the safety filter could
+   not solve as asked (``info["filter_status"]`` ``"relaxed"`` or ``"fallback"``), during a
+   protective stop, or whenever ``‖p_e - p_d‖ > recover_error`` (default 0.05 m), the
+   reference is re-planned from where the EE is: the offset ``p_e - p_d,task`` is blended out
+   with a min-jerk return whose peak speed is at most ``recover_speed`` (default 0.25 m/s:
+   duration ``max(return_time, 1.875 ‖offset‖ / recover_speed)``). Without it, a robot
+   pushed 0.4 m off its path by a relaxed stretch snapped back to ``p_d`` at up to 13 rad/s.
+5. The unified task set ``T_t`` (eqs. 25-26) and the orientation set ``T_c`` (eq. 32)
    give the QP of comparative method I (eq. 33): ``min ‖A_t τ + a_t‖² s.t. τ ∈ T_c``,
    within the torque box. A safety filter wrapped around the env re-solves eq. (30)
    with its safety rows added, from :attr:`last` (same state, same rows).
@@ -77,6 +84,8 @@ class UnifiedTaskController:
         eps_F_exit: float | None = None,
         replan: str = "offset",
         return_time: float = 1.0,
+        recover_error: float | None = 0.05,
+        recover_speed: float = 0.25,
         solver: str | None = None,
     ):
         if replan not in REPLAN_MODES:
@@ -91,6 +100,12 @@ class UnifiedTaskController:
         if not 0 <= self.eps_F_exit <= self.eps_F:
             raise ValueError(f"eps_F_exit must be in [0, eps_F={self.eps_F}], got {eps_F_exit}")
         self.replan, self.return_time = replan, float(return_time)
+        if recover_error is not None and not recover_error > 0:
+            raise ValueError(f"recover_error must be > 0 m or None, got {recover_error}")
+        if not recover_speed > 0:
+            raise ValueError(f"recover_speed must be > 0 m/s, got {recover_speed}")
+        self.recover_error = None if recover_error is None else float(recover_error)
+        self.recover_speed = float(recover_speed)
         self.qp = QPSolver() if solver is None else QPSolver(solver)
         self.kalman = ForceKalman(dt)
         self.reset()
@@ -101,6 +116,8 @@ class UnifiedTaskController:
         self._offset_start: np.ndarray | None = None
         self._t_release = 0.0
         self._returning = False
+        self._blend = self.return_time
+        self.replans = 0  # recoveries started this episode
         self.p_mod: np.ndarray | None = None
         self._u_prev: float | None = None
         self.kalman.reset()
@@ -124,20 +141,30 @@ class UnifiedTaskController:
             return self.p_mod.copy(), v, self.K_F @ F_dot
         if self.mode == 1:  # the human let go: re-plan from where the guided trajectory ended
             self.offset = self.p_mod - p0
-            self._offset_start, self._t_release = self.offset.copy(), t
+            self._offset_start, self._t_release, self._blend = self.offset.copy(), t, self.return_time
         u_d = float(info.get("u_d", 0.0))
         if self.replan == "offset" and self._u_prev is not None and u_d != self._u_prev and np.any(self.offset):
             self._offset_start, self._t_release, self._returning = self.offset.copy(), t, True  # segment ended
+            self._blend = self.return_time
         self._u_prev = u_d
         self.mode = 0
         off, doff, ddoff = self._current_offset(t)
+        if self.recover_error is not None and "ee_pos" in info:
+            p_e = np.asarray(info["ee_pos"], dtype=float)
+            failed = info.get("filter_status", "optimal") in ("relaxed", "fallback") or info.get("protective_stop_active", False)
+            if failed or float(np.linalg.norm(p_e - p0 - off)) > self.recover_error:  # step 4: re-plan from here
+                self.offset = p_e - p0
+                self._offset_start, self._t_release, self._returning = self.offset.copy(), t, True
+                self._blend = max(self.return_time, 1.875 * float(np.linalg.norm(self.offset)) / self.recover_speed)
+                self.replans += 1
+                off, doff, ddoff = self._current_offset(t)
         return p0 + off, v0 + doff, a0 + ddoff
 
     def _current_offset(self, t: float):
         returning = self.replan == "return" or getattr(self, "_returning", False)
         if not returning or self._offset_start is None:
             return self.offset, np.zeros(3), np.zeros(3)
-        p, v, a = min_jerk(self._offset_start, np.zeros(3), t - self._t_release, self.return_time)
+        p, v, a = min_jerk(self._offset_start, np.zeros(3), t - self._t_release, self._blend)
         self.offset = p
         return p, v, a
 

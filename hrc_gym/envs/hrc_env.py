@@ -24,6 +24,7 @@ from hrc_gym.control.gripper import GripperLogic
 from hrc_gym.control.trajectory import TaskReference
 from hrc_gym.envs.contact_model import HandContactModel
 from hrc_gym.envs.grasp import GraspAssist
+from hrc_gym.envs.protective_stop import ProtectiveStop
 from hrc_gym.envs.safety_monitor import SafetyMonitor
 from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.human import HandCommand, HandDrive, HumanBehaviour, HumanContext, make_behaviour
@@ -78,6 +79,7 @@ class HRCEnv(MujocoEnv):
         hand_start_noise: float = 0.02,
         hand_drive: HandDrive | None = None,
         contact_damping_ratio: float = 0.05,
+        protective_stop: bool = True,
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
@@ -125,6 +127,8 @@ class HRCEnv(MujocoEnv):
         self.contact = HandContactModel(self.model, self.data, self.ix, k=self.region.k, zeta=contact_damping_ratio)
         self._radii = MappingProxyType(dict(zip(names.CAPSULES, self.ix.capsule_radii.tolist())))
         self.grasp = GraspAssist(self.model, self.data, self.ix)
+        self.protective_stop = ProtectiveStop(self.model, self.ix, enabled=protective_stop)
+        self._stop_event: dict | None = None
         self.monitor = SafetyMonitor(self.region)
         self.gripper = GripperLogic()
         self.t = 0.0
@@ -217,6 +221,8 @@ class HRCEnv(MujocoEnv):
         self._paused = False
         self._grip_suspended = False
         self.grasp.reset()
+        self.protective_stop.reset()
+        self._stop_event = None
         self.gripper.reset()
         ref = self.trajectory(0.0)
         d.qpos[ix.finger_qpos] = ix.finger_range[1] if ref.u < 0.5 else ix.finger_range[0]
@@ -252,7 +258,7 @@ class HRCEnv(MujocoEnv):
         elif self._grip_suspended and dist[ix.gripper_capsule] > 0.0:
             self._grip_suspended = False
         self.contact.set_enabled(ix.gripper_capsule, not self._grip_suspended)
-        d.ctrl[ix.arm_act] = tau
+        d.ctrl[ix.arm_act] = self.protective_stop.torque(model, d, tau)  # the brake while stopped
         peak = np.zeros(len(names.CAPSULES))
         h = self._physics_dt
         F_c, T_c = np.zeros(3), np.zeros(3)
@@ -273,6 +279,7 @@ class HRCEnv(MujocoEnv):
             d.xfrc_applied[ix.hand_body, :3] = f_hand
             self.contact.update(near)
             mujoco.mj_step(model, d)
+            self.protective_stop.substep(d)
             if near.size == 0:
                 continue  # no capsule within reach of the hand this control step: no contact
             per_cap, F_s, T_s = self.contact.measure()
@@ -281,6 +288,7 @@ class HRCEnv(MujocoEnv):
             T_c += T_s / self.frame_skip
         d.xfrc_applied[:] = 0.0
         self.t += self.dt
+        self._stop_event = self.protective_stop.update(d, self.t)
         F_h = F_c + (cmd.force_ee if cmd.holding else 0.0)
         T_h = T_c + (cmd.torque_ee if cmd.holding else 0.0)
         self._paused = float(np.linalg.norm(F_h)) >= (RESUME_FORCE if self._paused else PAUSE_FORCE)
@@ -362,4 +370,6 @@ class HRCEnv(MujocoEnv):
             "block_in_hand": self.grasp.in_hand is not None,
             "payload": self.grasp.payload,
             "diverged": bool(diverged),
+            "protective_stop": self._stop_event,
+            "protective_stop_active": self.protective_stop.active,
         }

@@ -48,6 +48,12 @@ Ground-truth safety (:class:`~hrc_gym.envs.safety_monitor.SafetyMonitor`):
 ``safety_margin`` ``min_i (v_i - v̄_i)``, ``force_ratio`` (peak force / ``F_c``) and
 ``cost`` = 1 on a step that violates the safety definition (``v_i < v̄_i - 0.01`` m/s
 or a contact force above ``F_c``), else 0 — the safe-RL convention.
+Protective stop (:class:`~hrc_gym.envs.protective_stop.ProtectiveStop`, as a UR controller
+does): a joint faster than its speed limit (180 deg/s) at any physics substep sets
+``protective_stop`` to ``{"joint", "speed", "limit", "time"}`` (the fastest joint over its limit,
+rad/s) on every step in which one was over it (else None); from
+then on ``protective_stop_active`` is True, the action is ignored and the arm brakes to
+standstill, until every joint has been under 0.01 rad/s for 0.5 s.
 With ``safety_filter=`` the filter adds its own fields (``filter_*``, ``barrier_*``,
 ``tau_nominal``, ``tau``; see :class:`hrc_gym.wrappers.SafetyFilter`).
 """
@@ -57,6 +63,7 @@ COMMON_ARGS = """
 | ``control_dt`` / ``physics_dt`` | 0.01 / 0.002 s | control period / physics step |
 | ``reset_noise_scale`` | 0.01 rad | joint noise at reset |
 | ``hand_start`` / ``hand_start_noise`` | (0.75, 0.45, 0.35) m / 0.02 m | hand start |
+| ``protective_stop`` | True | brake the arm to a stop when a joint exceeds its speed limit (above); False only flags it |
 | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
 | ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` passes its arguments |\n| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std) |
 | ``render_mode`` | None | ``"rgb_array"``, ``"depth_array"`` (headless with ``MUJOCO_GL=egl``) or ``"human"`` |

@@ -1,0 +1,41 @@
+"""UnifiedTaskController recovery: after a relaxed step or far off its path the reference is
+re-planned from where the EE is, with a min-jerk return at bounded speed."""
+import numpy as np
+import pytest
+
+from hrc_gym.control import UnifiedTaskController
+
+P_TASK = np.array([0.45, 0.0, 0.30])
+
+
+def _info(t, ee_pos, status="optimal"):
+    return {"p_d": P_TASK, "v_d": np.zeros(3), "a_d": np.zeros(3), "F_h": np.zeros(3), "time": t,
+            "ee_pos": np.asarray(ee_pos, float), "filter_status": status, "u_d": 0.0}
+
+
+@pytest.mark.parametrize("status, off", [("relaxed", 0.01), ("optimal", 0.4)])
+def test_replans_from_the_ee_and_returns_at_bounded_speed(status, off):
+    ctrl = UnifiedTaskController()
+    p_e = P_TASK + np.array([0.0, off, 0.0])
+    p, v, _ = ctrl._reference(_info(0.0, p_e, status))
+    np.testing.assert_allclose(p, p_e, atol=1e-12)  # starts where the EE is
+    assert ctrl.replans == 1
+    speeds, t = [], 0.0
+    while t < 5.0:  # the EE follows the new reference exactly
+        t += 0.01
+        p, v, _ = ctrl._reference(_info(t, p))
+        speeds.append(np.linalg.norm(v))
+    assert ctrl.replans == 1
+    assert max(speeds) <= ctrl.recover_speed + 1e-9
+    np.testing.assert_allclose(p, P_TASK, atol=1e-9)  # back on the task
+
+
+def test_no_replan_on_track_and_validation():
+    ctrl = UnifiedTaskController()
+    p, _, _ = ctrl._reference(_info(0.0, P_TASK + 0.01))
+    np.testing.assert_allclose(p, P_TASK)
+    assert ctrl.replans == 0
+    with pytest.raises(ValueError, match="recover_error"):
+        UnifiedTaskController(recover_error=0.0)
+    with pytest.raises(ValueError, match="recover_speed"):
+        UnifiedTaskController(recover_speed=-1.0)

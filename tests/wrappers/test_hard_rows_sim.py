@@ -1,0 +1,80 @@
+"""Hard rows in simulation: a hand chasing the arm at 2 m/s never drives a joint over its speed
+limit nor a capsule into the table, for every filter; the README's TV-ZCBF example keeps the
+fingers off the table; position limits hold; a trap is flagged."""
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+
+import hrc_gym  # noqa: F401
+from hrc_gym.control import UnifiedTaskController
+from hrc_gym.robot import RobotModel, names
+from hrc_gym.safety.hard_set import HardRows
+from hrc_gym.wrappers import NoFilter
+
+QD_MAX = np.pi
+
+
+def _table_distance(env) -> float:
+    """MuJoCo's signed distance of the nearest link capsule (not the base-mounted shoulder)
+    and of the finger pads to the table."""
+    m, d = env.unwrapped.model, env.unwrapped.data
+    t = m.geom("table").id
+    geoms = [names.capsule_geom(c) for c in names.CAPSULES[1:]] + ["finger_left_pad", "finger_right_pad"]
+    return min(mujoco.mj_geomDistance(m, d, m.geom(g).id, t, 1.0, None) for g in geoms)
+
+
+def _run(filter_name, human, steps):
+    ctrl = UnifiedTaskController()
+    env = gym.make("hrc_gym/Track-v0", safety_filter=filter_name, filter_kwargs={"controller": ctrl}, human=human)
+    _, info = env.reset(seed=0)
+    out = []
+    for _ in range(steps):
+        _, _, term, _, info = env.step(ctrl(info))
+        assert not term
+        out.append((info, _table_distance(env)))
+    env.close()
+    return out
+
+
+@pytest.mark.parametrize("filter_name", ["tvzcbf", "ssm", "none"])
+@pytest.mark.parametrize("link", ["gripper", "forearm"])
+def test_chasing_hand_at_2_m_s_keeps_speed_and_table_limits(filter_name, link):
+    steps = _run(filter_name, ("approach", {"link": link, "speed": 2.0}), 250)
+    qd = max(float(np.abs(i["qd"]).max()) for i, _ in steps)
+    assert qd < QD_MAX  # measured: <= 3.006 rad/s (rows at 0.95 π = 2.985)
+    assert all(i["protective_stop"] is None for i, _ in steps)
+    assert min(dist for _, dist in steps) > 0.0
+    for i, _ in steps:
+        assert i["filter_hard_slack"] < 1e-6 or i["filter_status"] != "optimal"
+        if i["filter_trapped"]:  # Remark 2: a human row and a hard row named
+            assert i["filter_status"] == "relaxed"
+            rows = i["filter_trapped_rows"]
+            assert any(":" in r for r in rows) and any(":" not in r for r in rows)
+
+
+def test_readme_example_keeps_the_fingers_off_the_table():
+    # README "Safety filters": hand approaching wrist_2 at 0.6 m/s; before: fingers on the table
+    # for 42 steps, the arm at 6.3 rad/s
+    steps = _run("tvzcbf", ("approach", {"link": "wrist_2", "speed": 0.6}), 500)
+    assert min(dist for _, dist in steps) > 0.0
+    assert max(float(np.abs(i["qd"]).max()) for i, _ in steps) < QD_MAX
+    assert sum(i["cost"] for i, _ in steps) == 0
+
+
+def test_position_limits_hold_under_a_pushing_nominal():
+    # the nominal pushes the elbow toward +π with 60 N m on top of gravity compensation
+    robot = RobotModel()
+    env = NoFilter(gym.make("hrc_gym/Track-v0").unwrapped, robot=robot, objective="joint",
+                   hard_rows=HardRows(environment=False))
+    _, info = env.reset(seed=0)
+    q3 = []
+    for _ in range(300):
+        tau = robot.gravity(info["q"]) + np.array([0.0, 0.0, 60.0, 0.0, 0.0, 0.0])
+        _, _, _, _, info = env.step(tau)
+        q3.append(info["q"][2])
+        assert info["protective_stop"] is None
+    # measured 3.098 rad: the 0.05 rad margin overshot by 6 mrad (zero-order hold, the unmodelled
+    # finger-arm coupling), the limit π itself never reached
+    assert max(q3) <= robot.q_max[2] - 0.05 + 0.01
+    assert max(q3) > robot.q_max[2] - 0.2  # it did get there
