@@ -18,7 +18,7 @@ Every control step:
    blends it out right away.
 4. Recovery (beyond the paper; ``recover_error=``): after a step the safety filter could
    not solve as asked (``info["filter_status"]`` ``"relaxed"`` or ``"fallback"``), during a
-   protective stop, or whenever ``‖p_e - p_d‖ > recover_error`` (default 0.05 m), the
+   protective stop, or whenever ``‖p_e - p_d‖ > recover_error`` (default 0.1 m: above the few cm a filter moves the EE aside while it is still in control), the
    reference is re-planned from where the EE is: the offset ``p_e - p_d,task`` is blended out
    with a min-jerk return whose peak speed is at most ``recover_speed`` (default 0.25 m/s:
    duration ``max(return_time, 1.875 ‖offset‖ / recover_speed)``). Without it, a robot
@@ -84,7 +84,7 @@ class UnifiedTaskController:
         eps_F_exit: float | None = None,
         replan: str = "offset",
         return_time: float = 1.0,
-        recover_error: float | None = 0.05,
+        recover_error: float | None = 0.10,
         recover_speed: float = 0.25,
         solver: str | None = None,
     ):

@@ -21,6 +21,7 @@ from hrc_gym._trusted import trusted
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.environment import EnvironmentSet, StaticScene
+from hrc_gym.safety.hard_kernel import hard_rows
 from hrc_gym.safety.limits import JointPositionLimit, JointVelocityLimit
 
 
@@ -80,19 +81,35 @@ class HardSet:
             self.sets.append(self.environment)
         self.tau_max = np.asarray(robot.tau_max, dtype=float)
         self._empty = Rows.empty(robot.n)
+        # The compiled pass (hrc_gym.safety.hard_kernel): the same rows as self.sets, pruned.
+        self.labels = sum((s.labels for s in self.sets), ())
+        vel = next((b for b in self.boxes if isinstance(b, JointVelocityLimit)), None)
+        pos = next((b for b in self.boxes if isinstance(b, JointPositionLimit)), None)
+        env = self.environment
+        obs = env.scene.obstacles if env is not None else ()
+        N, O = np.zeros((len(obs), 6, 3)), np.zeros((len(obs), 6))
+        for i, ob in enumerate(obs):
+            N[i, : len(ob.offsets)], O[i, : len(ob.offsets)] = ob.normals, ob.offsets
+        none = np.zeros(0)
+        self._args = (self.tau_max, none if vel is None else vel.qd_max, c.qd_lam,
+                      none if pos is None else pos.q_min, none if pos is None else pos.q_max,
+                      c.gamma, c.lam, np.zeros(0, np.int64) if env is None else env.keep,
+                      none if env is None else env.radii, c.env_margin, N, O,
+                      np.array([len(ob.offsets) for ob in obs], dtype=np.int64))
+        self._n = robot.n
 
     def rows(self, ctx: SafetyContext) -> Rows:
         """Every hard row that some torque in the box could violate (module docstring)."""
         if not self.sets:
             return self._empty
-        parts = [s.rows(ctx) for s in self.sets]
-        A = np.vstack([r.A for r in parts])
-        a = np.concatenate([r.a for r in parts])
-        labels = sum((r.labels for r in parts), ())
-        h = np.concatenate([r.info["h"] for r in parts])
-        keep = np.flatnonzero(a - np.abs(A) @ self.tau_max <= 0.0)
-        return trusted(Rows, A=A[keep], a=a[keep], labels=tuple(labels[i] for i in keep), equality=False,
-                       info={"h": h[keep]})
+        M, n, rs = len(self.labels), self._n, ctx.robot
+        A, a, h, idx = np.empty((M, n)), np.empty(M), np.empty(M), np.empty(M, dtype=np.int64)
+        t, qd_max, qd_lam, q_lo, q_hi, g, lam, keep, radii, margin, N, O, nf = self._args
+        k = hard_rows(rs.q, rs.qd, ctx.Minv, ctx.qdd0, rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_dJdq, t, qd_max,
+                      qd_lam, q_lo, q_hi, g, lam, keep, radii, margin, N, O, nf, A, a, h, idx)
+        labels = self.labels
+        return trusted(Rows, A=A[:k], a=a[:k], labels=tuple(labels[i] for i in idx[:k]), equality=False,
+                       info={"h": h[:k]})
 
     def accel_bounds(self, ctx: SafetyContext, n: int) -> tuple[np.ndarray, np.ndarray]:
         """``lo <= q̈ <= hi`` allowed by the joint rows (``±inf`` without any)."""
