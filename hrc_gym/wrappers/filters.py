@@ -18,7 +18,10 @@ from hrc_gym.wrappers.safety_filter import FilterOptions, SafetyFilter
 class NoFilter(SafetyFilter):
     """Comparative method I: no safety set. With the unified task controller as nominal the
     QP is eq. (33) (``T_c`` only), i.e. the controller's own torque; any other nominal
-    torque passes unchanged (clipped to the limits). Reports the same ``info`` fields."""
+    torque passes unchanged (clipped to the limits) unless it would break a hard row (joint
+    speed/range, the table: :class:`~hrc_gym.safety.hard_set.HardRows`, on for every filter;
+    ``hard_rows=HardRows.off()`` for the paper's method I exactly). Reports the same ``info``
+    fields."""
 
     name = "none"
 

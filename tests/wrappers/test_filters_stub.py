@@ -1,12 +1,13 @@
 """Filter wrappers on a MuJoCo-free stub env."""
 import gymnasium as gym
 import numpy as np
-
-from hrc_gym.safety.hard_set import HardRows
 import pytest
 
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.robot import RobotModel
+from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.hard_set import HardRows
+from hrc_gym.wrappers.safety_filter import BRAKE_GAIN
 from hrc_gym.wrappers import FILTERS, NoFilter, SSMFilter, TVZCBFFilter, get_filter
 from tests.wrappers.stub_env import StubEnv
 
@@ -106,3 +107,20 @@ def test_user_filter_with_list_rows_goes_through_the_checked_problem():
     assert info["tau"][0] == pytest.approx(0.5, abs=1e-9) and info["filter_active"] == ("cap0",)
     np.testing.assert_allclose(info["tau"][1:], TAU_NOM[1:], atol=1e-9)
     assert info["filter_stage"] in ("corrected", "solver")
+
+
+def test_fallback_brake_respects_the_joint_rows():
+    # elbow 0.02 rad inside its range margin and moving toward it at 0.5 rad/s; wrist 3 at 3.3 rad/s
+    q = StubEnv().q.copy()
+    q[2] = ROBOT.q_max[2] - 0.07
+    qd = np.array([0.0, 0.0, 0.5, 0.0, 0.0, 3.3])
+    env = NoFilter(StubEnv(q=q, qd=qd), robot=ROBOT, objective="joint")
+    _, info = env.reset(seed=0)
+    s = ROBOT.compute(q, qd, np.zeros(2), np.zeros(2))
+    ctx = SafetyContext.build(s, np.zeros(3), np.zeros(3))
+    tau = env._brake(ctx)
+    lo, hi = env.hard.accel_bounds(ctx, 6)
+    qdd = s.Minv @ tau + ctx.qdd0
+    assert np.all(qdd >= lo - 1e-9) and np.all(qdd <= hi + 1e-9)
+    assert qdd[2] < -BRAKE_GAIN * qd[2]  # saturated: braking harder than -K_b q̇ near the range end
+    assert np.all(np.abs(tau) <= ROBOT.tau_max)
