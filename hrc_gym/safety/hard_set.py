@@ -97,19 +97,24 @@ class HardSet:
                       none if env is None else env.radii, c.env_margin, N, O,
                       np.array([len(ob.offsets) for ob in obs], dtype=np.int64))
         self._n = robot.n
+        M = len(self.labels)
+        self._buf = (np.empty((M, robot.n)), np.empty(M), np.empty(M), np.empty(M, dtype=np.int64))
+        self._labels_for: dict[bytes, tuple[str, ...]] = {}
 
     def rows(self, ctx: SafetyContext) -> Rows:
         """Every hard row that some torque in the box could violate (module docstring)."""
         if not self.sets:
             return self._empty
-        M, n, rs = len(self.labels), self._n, ctx.robot
-        A, a, h, idx = np.empty((M, n)), np.empty(M), np.empty(M), np.empty(M, dtype=np.int64)
+        n, rs = self._n, ctx.robot
+        A, a, h, idx = self._buf
         t, qd_max, qd_lam, q_lo, q_hi, g, lam, keep, radii, margin, N, O, nf = self._args
         k = hard_rows(rs.q, rs.qd, ctx.Minv, ctx.qdd0, rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_dJdq, t, qd_max,
                       qd_lam, q_lo, q_hi, g, lam, keep, radii, margin, N, O, nf, A, a, h, idx)
-        labels = self.labels
-        return trusted(Rows, A=A[:k], a=a[:k], labels=tuple(labels[i] for i in idx[:k]), equality=False,
-                       info={"h": h[:k]})
+        key = idx[:k].tobytes()
+        labels = self._labels_for.get(key)
+        if labels is None:  # the kept rows change rarely: one tuple per set of kept rows
+            labels = self._labels_for[key] = tuple(self.labels[i] for i in idx[:k])
+        return trusted(Rows, A=A[:k].copy(), a=a[:k].copy(), labels=labels, equality=False, info={"h": h[:k].copy()})
 
     def accel_bounds(self, ctx: SafetyContext, n: int) -> tuple[np.ndarray, np.ndarray]:
         """``lo <= q̈ <= hi`` allowed by the joint rows (``±inf`` without any)."""

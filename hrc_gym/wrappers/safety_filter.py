@@ -210,8 +210,9 @@ class SafetyFilter(gym.Wrapper):
         # hard rows follow the safety rows, marked hard (never relaxed for them).
         labels, mask = rows.labels, None
         if hard.m:
-            A_s, a_s = np.vstack([rows.A, hard.A]), np.concatenate([rows.a, hard.a])
-            labels, mask = rows.labels + hard.labels, np.arange(rows.m + hard.m) >= rows.m
+            A_s, a_s = np.concatenate((rows.A, hard.A)), np.concatenate((rows.a, hard.a))
+            labels, mask = rows.labels + hard.labels, np.zeros(rows.m + hard.m, dtype=bool)
+            mask[rows.m:] = True
             prob = QPProblem.trusted(P, q, -A_s, a_s, A_eq, b_eq, self._lb, self._ub, mask)
         else:
             prob = QPProblem.trusted(P, q, -rows.A, rows.a, A_eq, b_eq, self._lb, self._ub)
