@@ -19,10 +19,13 @@ Every control step:
 4. Recovery (beyond the paper; ``recover_error=``): after a step the safety filter could
    not solve as asked (``info["filter_status"]`` ``"relaxed"`` or ``"fallback"``), during a
    protective stop, or whenever ``‖p_e - p_d‖ > recover_error`` (default 0.1 m: above the few cm a filter moves the EE aside while it is still in control), the
-   reference is re-planned from where the EE is: the offset ``p_e - p_d,task`` is blended out
-   with a min-jerk return whose peak speed is at most ``recover_speed`` (default 0.25 m/s:
-   duration ``max(return_time, 1.875 ‖offset‖ / recover_speed)``). Without it, a robot
-   pushed 0.4 m off its path by a relaxed stretch snapped back to ``p_d`` at up to 13 rad/s.
+   reference is re-planned from where the EE is and how it moves: the offset
+   ``x0 = p_e - p_d,task``, moving at ``v0 = ṗ_e - ṗ_d,task``, is brought to rest at zero by a
+   quintic (:func:`~hrc_gym.motion.quintic_to_rest`: the EE first slows, then returns) over
+   ``max(return_time, 1.875 ‖x0‖ / recover_speed, 3.94 ‖v0‖ / recover_accel)`` s: a return
+   at about ``recover_speed`` (default 0.25 m/s) and a deceleration of at most
+   ``recover_accel`` (default 5 m/s²). Without it, a robot pushed 0.4 m off its path by a
+   relaxed stretch snapped back to ``p_d`` at up to 13 rad/s.
 5. The unified task set ``T_t`` (eqs. 25-26) and the orientation set ``T_c`` (eq. 32)
    give the QP of comparative method I (eq. 33): ``min ‖A_t τ + a_t‖² s.t. τ ∈ T_c``,
    within the torque box. A safety filter wrapped around the env re-solves eq. (30)
@@ -41,7 +44,7 @@ import numpy as np
 from hrc_gym.control.kalman import ForceKalman
 from hrc_gym.control.orientation_set import OrientationSet
 from hrc_gym.control.task_set import TaskSet, _gain
-from hrc_gym.motion import min_jerk
+from hrc_gym.motion import quintic_to_rest
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.robot import RobotModel
 from hrc_gym.safety.assemble import least_squares, problem
@@ -86,6 +89,7 @@ class UnifiedTaskController:
         return_time: float = 1.0,
         recover_error: float | None = 0.10,
         recover_speed: float = 0.25,
+        recover_accel: float = 5.0,
         solver: str | None = None,
     ):
         if replan not in REPLAN_MODES:
@@ -104,6 +108,9 @@ class UnifiedTaskController:
             raise ValueError(f"recover_error must be > 0 m or None, got {recover_error}")
         if not recover_speed > 0:
             raise ValueError(f"recover_speed must be > 0 m/s, got {recover_speed}")
+        if not recover_accel > 0:
+            raise ValueError(f"recover_accel must be > 0 m/s², got {recover_accel}")
+        self.recover_accel = float(recover_accel)
         self.recover_error = None if recover_error is None else float(recover_error)
         self.recover_speed = float(recover_speed)
         self.qp = QPSolver() if solver is None else QPSolver(solver)
@@ -117,6 +124,7 @@ class UnifiedTaskController:
         self._t_release = 0.0
         self._returning = False
         self._blend = self.return_time
+        self._v0 = np.zeros(3)  # offset velocity at the start of the blend (recovery only)
         self.replans = 0  # recoveries started this episode
         self.p_mod: np.ndarray | None = None
         self._u_prev: float | None = None
@@ -141,11 +149,11 @@ class UnifiedTaskController:
             return self.p_mod.copy(), v, self.K_F @ F_dot
         if self.mode == 1:  # the human let go: re-plan from where the guided trajectory ended
             self.offset = self.p_mod - p0
-            self._offset_start, self._t_release, self._blend = self.offset.copy(), t, self.return_time
+            self._offset_start, self._t_release, self._blend, self._v0 = self.offset.copy(), t, self.return_time, np.zeros(3)
         u_d = float(info.get("u_d", 0.0))
         if self.replan == "offset" and self._u_prev is not None and u_d != self._u_prev and np.any(self.offset):
             self._offset_start, self._t_release, self._returning = self.offset.copy(), t, True  # segment ended
-            self._blend = self.return_time
+            self._blend, self._v0 = self.return_time, np.zeros(3)
         self._u_prev = u_d
         self.mode = 0
         off, doff, ddoff = self._current_offset(t)
@@ -154,8 +162,11 @@ class UnifiedTaskController:
             failed = info.get("filter_status", "optimal") in ("relaxed", "fallback") or info.get("protective_stop_active", False)
             if failed or float(np.linalg.norm(p_e - p0 - off)) > self.recover_error:  # step 4: re-plan from here
                 self.offset = p_e - p0
+                v_e = np.asarray(info.get("ee_vel", v0), dtype=float)
                 self._offset_start, self._t_release, self._returning = self.offset.copy(), t, True
-                self._blend = max(self.return_time, 1.875 * float(np.linalg.norm(self.offset)) / self.recover_speed)
+                self._v0 = v_e - v0
+                self._blend = max(self.return_time, 1.875 * float(np.linalg.norm(self.offset)) / self.recover_speed,
+                                  3.94 * float(np.linalg.norm(self._v0)) / self.recover_accel)
                 self.replans += 1
                 off, doff, ddoff = self._current_offset(t)
         return p0 + off, v0 + doff, a0 + ddoff
@@ -164,7 +175,7 @@ class UnifiedTaskController:
         returning = self.replan == "return" or getattr(self, "_returning", False)
         if not returning or self._offset_start is None:
             return self.offset, np.zeros(3), np.zeros(3)
-        p, v, a = min_jerk(self._offset_start, np.zeros(3), t - self._t_release, self._blend)
+        p, v, a = quintic_to_rest(self._offset_start, self._v0, t - self._t_release, self._blend)
         self.offset = p
         return p, v, a
 

@@ -39,3 +39,21 @@ def test_no_replan_on_track_and_validation():
         UnifiedTaskController(recover_error=0.0)
     with pytest.raises(ValueError, match="recover_speed"):
         UnifiedTaskController(recover_speed=-1.0)
+
+
+def test_a_moving_ee_is_slowed_before_it_returns():
+    ctrl = UnifiedTaskController()
+    p_e, v_e = P_TASK + np.array([0.01, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
+    info = _info(0.0, p_e, "relaxed")
+    info["ee_vel"] = v_e
+    p, v, a = ctrl._reference(info)
+    np.testing.assert_allclose(v, v_e, atol=1e-12)  # the reference moves as the EE does: no jump
+    ps, vs, acc, t = [p], [v], [a], 0.0
+    while t < 3.0:
+        t += 0.001
+        p, v, a = ctrl._reference(_info(t, p))
+        ps.append(p), vs.append(v), acc.append(a)
+    speed, accel = np.linalg.norm(vs, axis=1), np.linalg.norm(acc, axis=1)
+    assert speed.max() <= 1.0 + 1e-6 and accel.max() <= ctrl.recover_accel
+    assert np.all(np.diff(speed[: int(0.1 / 0.001)]) < 0)  # it slows first
+    np.testing.assert_allclose(ps[-1], P_TASK, atol=1e-9)
