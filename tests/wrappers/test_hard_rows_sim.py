@@ -83,3 +83,25 @@ def test_position_limits_hold_under_a_pushing_nominal():
     # finger-arm coupling), the limit π itself never reached
     assert max(q3) <= robot.q_max[2] - 0.05 + 0.01
     assert max(q3) > robot.q_max[2] - 0.2  # it did get there
+
+
+def test_hand_pressing_the_gripper_onto_the_table_is_a_flagged_trap():
+    # Remark 2 with the table: the gripper held 10 cm over the table, a hand comes down on it at
+    # 0.5 m/s; the table row holds (1 cm margin) and the filter says it is trapped
+    from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
+
+    ctrl = UnifiedTaskController()
+    traj = WaypointTrajectory([Waypoint(0.0, np.array([0.45, 0.0, 0.30])), Waypoint(1.0, np.array([0.45, 0.0, 0.10]))])
+    env = gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"controller": ctrl}, trajectory=traj,
+                   hand_start=[0.45, 0.0, 0.75], hand_start_noise=0.0, reset_noise_scale=0.0,
+                   human=("approach", {"link": "gripper", "speed": 0.5, "start_time": 1.5}))
+    _, info = env.reset(seed=0)
+    trapped, dist = [], []
+    for _ in range(400):
+        _, _, _, _, info = env.step(ctrl(info))
+        dist.append(_table_distance(env))
+        if info["filter_trapped"]:
+            trapped.append(info["filter_trapped_rows"])
+    assert min(dist) > 0.009
+    # measured: one step, rows (forearm, wrist_2, wrist_3, table:gripper_b)
+    assert any("table:gripper_b" in rows and any(":" not in r for r in rows) for rows in trapped)
