@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hrc_gym._trusted import trusted
+from hrc_gym.errors import UnknownNameError
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.environment import EnvironmentSet, StaticScene
@@ -33,7 +34,13 @@ class HardRows:
     UR5e; below 1 so the env's protective stop at the limit itself is not reached).
     ``joint_position``: ``q_min + q_margin <= q <= q_max - q_margin`` (rad).
     ``environment``: every capsule but ``exclude`` keeps ``env_margin`` (m) from the static
-    obstacles of ``scene`` (MJCF path; default the packaged ``scene.xml``).
+    obstacles of ``scene`` (MJCF path; default the packaged ``scene.xml``). ``env_radius``
+    overrides a capsule's radius for these rows: the gripper capsule (r = 5 cm, the hand-safety
+    envelope) ends 1.5 cm before the TCP, the fingertips 4 cm beyond that end along the tool
+    axis, so toward the table the gripper is a 4 cm sphere-swept segment (tool down: the
+    fingertips keep ``env_margin``; a grasp at the scenarios' TCP height of 3 cm stays possible).
+    Not covered: open fingers tilted far from tool-down (their pad corners lie up to 6.9 cm
+    from the segment's end).
     ``gamma`` (1/s): velocity-damper gain of the position-type rows; ``lam`` (1/s): their ZCBF
     gain; ``qd_lam`` (1/s): the ZCBF gain of the speed rows (``q̈ <= qd_lam (q̇_max - q̇)``; with
     the 100 Hz zero-order hold ``qd_lam · dt <= 1`` cannot overshoot to first order).
@@ -44,8 +51,9 @@ class HardRows:
     environment: bool = True
     qd_scale: float = 0.95
     q_margin: float = 0.05
-    env_margin: float = 0.01
-    gamma: float = 5.0
+    env_margin: float = 0.005
+    env_radius: tuple[tuple[str, float], ...] = (("gripper", 0.04),)
+    gamma: float = 10.0
     lam: float = 10.0
     qd_lam: float = 50.0
     exclude: tuple[str, ...] = ("shoulder",)
@@ -76,7 +84,12 @@ class HardSet:
         self.environment = None
         if c.environment:
             scene = StaticScene.from_mjcf(c.scene)
-            self.environment = EnvironmentSet(scene, robot.capsule_names, robot.capsule_radii, margin=c.env_margin,
+            radii = np.array(robot.capsule_radii, dtype=float)
+            for name, r in c.env_radius:
+                if name not in robot.capsule_names:
+                    raise UnknownNameError("capsule in HardRows.env_radius", name, robot.capsule_names)
+                radii[robot.capsule_names.index(name)] = float(r)
+            self.environment = EnvironmentSet(scene, robot.capsule_names, radii, margin=c.env_margin,
                                               gamma=c.gamma, lam=c.lam, exclude=tuple(c.exclude))
             self.sets.append(self.environment)
         self.tau_max = np.asarray(robot.tau_max, dtype=float)

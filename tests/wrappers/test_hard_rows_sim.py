@@ -16,12 +16,15 @@ QD_MAX = np.pi
 
 
 def _table_distance(env) -> float:
-    """MuJoCo's signed distance of the nearest link capsule (not the base-mounted shoulder)
-    and of the finger pads to the table."""
+    """MuJoCo's signed distance to the table of the nearest link capsule (not the base-mounted
+    shoulder, nor the gripper's hand-safety envelope) and of every geom of the gripper itself
+    (body, fingers, pads)."""
     m, d = env.unwrapped.model, env.unwrapped.data
     t = m.geom("table").id
-    geoms = [names.capsule_geom(c) for c in names.CAPSULES[1:]] + ["finger_left_pad", "finger_right_pad"]
-    return min(mujoco.mj_geomDistance(m, d, m.geom(g).id, t, 1.0, None) for g in geoms)
+    geoms = [m.geom(names.capsule_geom(c)).id for c in names.CAPSULES[1:-1]]
+    bodies = {m.body(b).id for b in ("gripper", "finger_left", "finger_right")}
+    geoms += [g for g in range(m.ngeom) if m.geom_bodyid[g] in bodies]
+    return min(mujoco.mj_geomDistance(m, d, g, t, 1.0, None) for g in geoms)
 
 
 def _run(filter_name, human, steps):
@@ -68,33 +71,34 @@ def test_readme_example_keeps_the_fingers_off_the_table():
 
 
 def test_position_limits_hold_under_a_pushing_nominal():
-    # the nominal pushes the elbow toward +π with 60 N m on top of gravity compensation
+    # the nominal: gravity compensation and a stiff joint PD to an elbow target beyond +π
     robot = RobotModel()
     env = NoFilter(gym.make("hrc_gym/Track-v0").unwrapped, robot=robot, objective="joint",
                    hard_rows=HardRows(environment=False))
     _, info = env.reset(seed=0)
+    target = info["q"].copy()
+    target[2] = 4.0
     q3 = []
     for _ in range(300):
-        tau = robot.gravity(info["q"]) + np.array([0.0, 0.0, 60.0, 0.0, 0.0, 0.0])
+        tau = robot.gravity(info["q"]) + 200.0 * (target - info["q"]) - 20.0 * info["qd"]
         _, _, _, _, info = env.step(tau)
         q3.append(info["q"][2])
         assert info["protective_stop"] is None
-    # measured 3.098 rad: the 0.05 rad margin overshot by 6 mrad (zero-order hold, the unmodelled
-    # finger-arm coupling), the limit π itself never reached
-    assert max(q3) <= robot.q_max[2] - 0.05 + 0.01
+    assert max(q3) <= robot.q_max[2] - 0.05 + 0.01  # the 0.05 rad margin, up to the zero-order hold
     assert max(q3) > robot.q_max[2] - 0.2  # it did get there
 
 
 def test_hand_pressing_the_gripper_onto_the_table_is_a_flagged_trap():
     # Remark 2 with the table: the gripper held 10 cm over the table, a hand comes down on it at
-    # 0.5 m/s; the table row holds (1 cm margin) and the filter says it is trapped
+    # 1 m/s; the table rows hold and the filter says it is trapped (measured: 1 step, rows
+    # upper_arm, gripper, ..., qd_lim:joint1+, table:upper_arm_b, table:gripper_b)
     from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
 
     ctrl = UnifiedTaskController()
     traj = WaypointTrajectory([Waypoint(0.0, np.array([0.45, 0.0, 0.30])), Waypoint(1.0, np.array([0.45, 0.0, 0.10]))])
     env = gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"controller": ctrl}, trajectory=traj,
                    hand_start=[0.45, 0.0, 0.75], hand_start_noise=0.0, reset_noise_scale=0.0,
-                   human=("approach", {"link": "gripper", "speed": 0.5, "start_time": 1.5}))
+                   human=("approach", {"link": "gripper", "speed": 1.0, "start_time": 1.5}))
     _, info = env.reset(seed=0)
     trapped, dist = [], []
     for _ in range(400):
@@ -102,6 +106,5 @@ def test_hand_pressing_the_gripper_onto_the_table_is_a_flagged_trap():
         dist.append(_table_distance(env))
         if info["filter_trapped"]:
             trapped.append(info["filter_trapped_rows"])
-    assert min(dist) > 0.009
-    # measured: one step, rows (forearm, wrist_2, wrist_3, table:gripper_b)
+    assert min(dist) > 0.0
     assert any("table:gripper_b" in rows and any(":" not in r for r in rows) for rows in trapped)
