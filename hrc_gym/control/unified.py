@@ -18,14 +18,17 @@ Every control step:
    blends it out right away.
 4. Recovery (beyond the paper; ``recover_error=``): after a step the safety filter could
    not solve as asked (``info["filter_status"]`` ``"relaxed"`` or ``"fallback"``), during a
-   protective stop, or whenever ``‖p_e - p_d‖ > recover_error`` (default 0.1 m: above the few cm a filter moves the EE aside while it is still in control), the
+   protective stop, and, until such a recovery has ended, whenever ``‖p_e - p_d‖ >
+   recover_error`` (default 0.1 m), the
    reference is re-planned from where the EE is and how it moves: the offset
    ``x0 = p_e - p_d,task``, moving at ``v0 = ṗ_e - ṗ_d,task``, is brought to rest at zero by a
    quintic (:func:`~hrc_gym.motion.quintic_to_rest`: the EE first slows, then returns) over
    ``max(return_time, 1.875 ‖x0‖ / recover_speed, 3.94 ‖v0‖ / recover_accel)`` s: a return
    at about ``recover_speed`` (default 0.25 m/s) and a deceleration of at most
    ``recover_accel`` (default 5 m/s²). Without it, a robot pushed 0.4 m off its path by a
-   relaxed stretch snapped back to ``p_d`` at up to 13 rad/s.
+   relaxed stretch snapped back to ``p_d`` at up to 13 rad/s. While the filter is in control
+   (``optimal``) and no recovery runs, the reference is the paper's: a TV-ZCBF that moves the
+   EE aside (Approach) returns to ``p_d`` as in the paper.
 5. The unified task set ``T_t`` (eqs. 25-26) and the orientation set ``T_c`` (eq. 32)
    give the QP of comparative method I (eq. 33): ``min ‖A_t τ + a_t‖² s.t. τ ∈ T_c``,
    within the torque box. A safety filter wrapped around the env re-solves eq. (30)
@@ -126,6 +129,7 @@ class UnifiedTaskController:
         self._blend = self.return_time
         self._v0 = np.zeros(3)  # offset velocity at the start of the blend (recovery only)
         self.replans = 0  # recoveries started this episode
+        self._recovering = False
         self.p_mod: np.ndarray | None = None
         self._u_prev: float | None = None
         self.kalman.reset()
@@ -160,7 +164,9 @@ class UnifiedTaskController:
         if self.recover_error is not None and "ee_pos" in info:
             p_e = np.asarray(info["ee_pos"], dtype=float)
             failed = info.get("filter_status", "optimal") in ("relaxed", "fallback") or info.get("protective_stop_active", False)
-            if failed or float(np.linalg.norm(p_e - p0 - off)) > self.recover_error:  # step 4: re-plan from here
+            recovering = self._recovering and t - self._t_release < self._blend
+            self._recovering = recovering
+            if failed or (recovering and float(np.linalg.norm(p_e - p0 - off)) > self.recover_error):  # step 4
                 self.offset = p_e - p0
                 v_e = np.asarray(info.get("ee_vel", v0), dtype=float)
                 self._offset_start, self._t_release, self._returning = self.offset.copy(), t, True
@@ -168,6 +174,7 @@ class UnifiedTaskController:
                 self._blend = max(self.return_time, 1.875 * float(np.linalg.norm(self.offset)) / self.recover_speed,
                                   3.94 * float(np.linalg.norm(self._v0)) / self.recover_accel)
                 self.replans += 1
+                self._recovering = True
                 off, doff, ddoff = self._current_offset(t)
         return p0 + off, v0 + doff, a0 + ddoff
 

@@ -13,7 +13,7 @@ def _info(t, ee_pos, status="optimal"):
             "ee_pos": np.asarray(ee_pos, float), "filter_status": status, "u_d": 0.0}
 
 
-@pytest.mark.parametrize("status, off", [("relaxed", 0.01), ("optimal", 0.4)])
+@pytest.mark.parametrize("status, off", [("relaxed", 0.01), ("fallback", 0.4)])
 def test_replans_from_the_ee_and_returns_at_bounded_speed(status, off):
     ctrl = UnifiedTaskController()
     p_e = P_TASK + np.array([0.0, off, 0.0])
@@ -30,11 +30,20 @@ def test_replans_from_the_ee_and_returns_at_bounded_speed(status, off):
     np.testing.assert_allclose(p, P_TASK, atol=1e-9)  # back on the task
 
 
-def test_no_replan_on_track_and_validation():
+def test_no_replan_while_the_filter_is_in_control_and_validation():
     ctrl = UnifiedTaskController()
-    p, _, _ = ctrl._reference(_info(0.0, P_TASK + 0.01))
-    np.testing.assert_allclose(p, P_TASK)
+    for off in (0.01, 0.4):  # optimal steps, even far off the path (a TV-ZCBF moving the EE aside)
+        p, _, _ = ctrl._reference(_info(0.0, P_TASK + off))
+        np.testing.assert_allclose(p, P_TASK)
     assert ctrl.replans == 0
+
+
+def test_far_off_the_path_during_a_recovery_replans_again():
+    ctrl = UnifiedTaskController()
+    ctrl._reference(_info(0.0, P_TASK + 0.01, "relaxed"))
+    p, _, _ = ctrl._reference(_info(0.01, P_TASK + np.array([0.0, 0.3, 0.0])))  # pushed 30 cm off
+    np.testing.assert_allclose(p, P_TASK + np.array([0.0, 0.3, 0.0]), atol=1e-12)
+    assert ctrl.replans == 2
     with pytest.raises(ValueError, match="recover_error"):
         UnifiedTaskController(recover_error=0.0)
     with pytest.raises(ValueError, match="recover_speed"):
