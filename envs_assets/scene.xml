@@ -17,6 +17,11 @@
     <material name="wood" rgba="0.72 0.55 0.38 1"/>
     <material name="skin" rgba="0.95 0.75 0.62 0.9"/>
   </asset>
+  <custom>
+    <!-- Static obstacles: geoms (boxes or planes) the safety filters keep every link capsule
+         away from (hrc_gym/safety/environment.py); space-separated geom names. -->
+    <text name="static_obstacles" data="table"/>
+  </custom>
   <worldbody>
     <light name="top" pos="0.4 0 2.0" dir="0 0 -1"/>
     <!-- Cameras (documented in the env manual, hrc_gym/envs/manual.py): "side" frames the work cell

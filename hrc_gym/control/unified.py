@@ -16,7 +16,20 @@ Every control step:
    where the human guided it) and blends it out (min-jerk, ``return_time``) when the
    segment ends, i.e. when the gripper command ``u_d`` next changes; ``replan="return"``
    blends it out right away.
-4. The unified task set ``T_t`` (eqs. 25-26) and the orientation set ``T_c`` (eq. 32)
+4. Recovery (beyond the paper; ``recover_error=``): after a step the safety filter could
+   not solve as asked (``info["filter_status"]`` ``"relaxed"`` or ``"fallback"``), during a
+   protective stop, and, until such a recovery has ended, whenever ``‖p_e - p_d‖ >
+   recover_error`` (default 0.1 m), the
+   reference is re-planned from where the EE is and how it moves: the offset
+   ``x0 = p_e - p_d,task``, moving at ``v0 = ṗ_e - ṗ_d,task``, is brought to rest at zero by a
+   quintic (:func:`~hrc_gym.motion.quintic_to_rest`: the EE first slows, then returns) over
+   ``max(return_time, 1.875 ‖x0‖ / recover_speed, 3.94 ‖v0‖ / recover_accel)`` s: a return
+   at about ``recover_speed`` (default 0.25 m/s) and a deceleration of at most
+   ``recover_accel`` (default 5 m/s²). Without it, a robot pushed 0.4 m off its path by a
+   relaxed stretch snapped back to ``p_d`` at up to 13 rad/s. While the filter is in control
+   (``optimal``) and no recovery runs, the reference is the paper's: a TV-ZCBF that moves the
+   EE aside (Approach) returns to ``p_d`` as in the paper.
+5. The unified task set ``T_t`` (eqs. 25-26) and the orientation set ``T_c`` (eq. 32)
    give the QP of comparative method I (eq. 33): ``min ‖A_t τ + a_t‖² s.t. τ ∈ T_c``,
    within the torque box. A safety filter wrapped around the env re-solves eq. (30)
    with its safety rows added, from :attr:`last` (same state, same rows).
@@ -34,7 +47,7 @@ import numpy as np
 from hrc_gym.control.kalman import ForceKalman
 from hrc_gym.control.orientation_set import OrientationSet
 from hrc_gym.control.task_set import TaskSet, _gain
-from hrc_gym.motion import min_jerk
+from hrc_gym.motion import quintic_to_rest
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.robot import RobotModel
 from hrc_gym.safety.assemble import least_squares, problem
@@ -77,6 +90,9 @@ class UnifiedTaskController:
         eps_F_exit: float | None = None,
         replan: str = "offset",
         return_time: float = 1.0,
+        recover_error: float | None = 0.10,
+        recover_speed: float = 0.25,
+        recover_accel: float = 5.0,
         solver: str | None = None,
     ):
         if replan not in REPLAN_MODES:
@@ -91,6 +107,15 @@ class UnifiedTaskController:
         if not 0 <= self.eps_F_exit <= self.eps_F:
             raise ValueError(f"eps_F_exit must be in [0, eps_F={self.eps_F}], got {eps_F_exit}")
         self.replan, self.return_time = replan, float(return_time)
+        if recover_error is not None and not recover_error > 0:
+            raise ValueError(f"recover_error must be > 0 m or None, got {recover_error}")
+        if not recover_speed > 0:
+            raise ValueError(f"recover_speed must be > 0 m/s, got {recover_speed}")
+        if not recover_accel > 0:
+            raise ValueError(f"recover_accel must be > 0 m/s², got {recover_accel}")
+        self.recover_accel = float(recover_accel)
+        self.recover_error = None if recover_error is None else float(recover_error)
+        self.recover_speed = float(recover_speed)
         self.qp = QPSolver() if solver is None else QPSolver(solver)
         self.kalman = ForceKalman(dt)
         self.reset()
@@ -101,6 +126,10 @@ class UnifiedTaskController:
         self._offset_start: np.ndarray | None = None
         self._t_release = 0.0
         self._returning = False
+        self._blend = self.return_time
+        self._v0 = np.zeros(3)  # offset velocity at the start of the blend (recovery only)
+        self.replans = 0  # recoveries started this episode
+        self._recovering = False
         self.p_mod: np.ndarray | None = None
         self._u_prev: float | None = None
         self.kalman.reset()
@@ -124,20 +153,36 @@ class UnifiedTaskController:
             return self.p_mod.copy(), v, self.K_F @ F_dot
         if self.mode == 1:  # the human let go: re-plan from where the guided trajectory ended
             self.offset = self.p_mod - p0
-            self._offset_start, self._t_release = self.offset.copy(), t
+            self._offset_start, self._t_release, self._blend, self._v0 = self.offset.copy(), t, self.return_time, np.zeros(3)
         u_d = float(info.get("u_d", 0.0))
         if self.replan == "offset" and self._u_prev is not None and u_d != self._u_prev and np.any(self.offset):
             self._offset_start, self._t_release, self._returning = self.offset.copy(), t, True  # segment ended
+            self._blend, self._v0 = self.return_time, np.zeros(3)
         self._u_prev = u_d
         self.mode = 0
         off, doff, ddoff = self._current_offset(t)
+        if self.recover_error is not None and "ee_pos" in info:
+            p_e = np.asarray(info["ee_pos"], dtype=float)
+            failed = info.get("filter_status", "optimal") in ("relaxed", "fallback") or info.get("protective_stop_active", False)
+            recovering = self._recovering and t - self._t_release < self._blend
+            self._recovering = recovering
+            if failed or (recovering and float(np.linalg.norm(p_e - p0 - off)) > self.recover_error):  # step 4
+                self.offset = p_e - p0
+                v_e = np.asarray(info.get("ee_vel", v0), dtype=float)
+                self._offset_start, self._t_release, self._returning = self.offset.copy(), t, True
+                self._v0 = v_e - v0
+                self._blend = max(self.return_time, 1.875 * float(np.linalg.norm(self.offset)) / self.recover_speed,
+                                  3.94 * float(np.linalg.norm(self._v0)) / self.recover_accel)
+                self.replans += 1
+                self._recovering = True
+                off, doff, ddoff = self._current_offset(t)
         return p0 + off, v0 + doff, a0 + ddoff
 
     def _current_offset(self, t: float):
         returning = self.replan == "return" or getattr(self, "_returning", False)
         if not returning or self._offset_start is None:
             return self.offset, np.zeros(3), np.zeros(3)
-        p, v, a = min_jerk(self._offset_start, np.zeros(3), t - self._t_release, self.return_time)
+        p, v, a = quintic_to_rest(self._offset_start, self._v0, t - self._t_release, self._blend)
         self.offset = p
         return p, v, a
 

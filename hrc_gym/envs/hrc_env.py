@@ -27,6 +27,7 @@ from hrc_gym.control.trajectory import TaskReference
 from hrc_gym.envs.contact_model import HandContactModel
 from hrc_gym.envs.grasp import GraspAssist
 from hrc_gym.envs.pickling import PicklableRenderer
+from hrc_gym.envs.protective_stop import ProtectiveStop
 from hrc_gym.envs.safety_monitor import SafetyMonitor
 from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.human import HandCommand, HandDrive, HumanBehaviour, HumanContext, make_behaviour
@@ -84,6 +85,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         contact_damping_ratio: float = 0.05,
         action_scale: str = "torque",
         contact_type: str = "transient",
+        protective_stop: bool = True,
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
@@ -138,6 +140,8 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         self.grasp = GraspAssist(self.model, self.data, self.ix)
         self.contact_type = check_contact_type(contact_type)  # what the monitor (and a filter) assume
         self.monitor = SafetyMonitor(self.region, contact_type=self.contact_type, dt=control_dt)
+        self.protective_stop = ProtectiveStop(self.model, self.ix, enabled=protective_stop)
+        self._stop_event: dict | None = None
         self.gripper = GripperLogic()
         self.t = 0.0
         self.task_time = 0.0  # the task schedule's clock: paused during physical HRC
@@ -229,6 +233,8 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         self._paused = False
         self._grip_suspended = False
         self.grasp.reset()
+        self.protective_stop.reset()
+        self._stop_event = None
         self.gripper.reset()
         ref = self.trajectory(0.0)
         d.qpos[ix.finger_qpos] = ix.finger_range[1] if ref.u < 0.5 else ix.finger_range[0]
@@ -268,7 +274,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         elif self._grip_suspended and dist[ix.gripper_capsule] > 0.0:
             self._grip_suspended = False
         self.contact.set_enabled(ix.gripper_capsule, not self._grip_suspended)
-        d.ctrl[ix.arm_act] = tau
+        d.ctrl[ix.arm_act] = self.protective_stop.torque(model, d, tau)  # the brake while stopped
         peak = np.zeros(len(names.CAPSULES))
         h = self._physics_dt
         F_c, T_c = np.zeros(3), np.zeros(3)
@@ -294,6 +300,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
             if d.time != t_before + model.opt.timestep:
                 auto_reset = True  # MuJoCo reset the state itself (bad qpos/qvel/qacc): end here
                 break
+            self.protective_stop.substep(d)
             if near.size == 0:
                 continue  # no capsule within reach of the hand this control step: no contact
             per_cap, F_s, T_s = self.contact.measure()
@@ -302,6 +309,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
             T_c += T_s / self.frame_skip
         d.xfrc_applied[:] = 0.0
         self.t += self.dt
+        self._stop_event = self.protective_stop.update(d, self.t)
         F_h = F_c + (cmd.force_ee if cmd.holding else 0.0)
         T_h = T_c + (cmd.torque_ee if cmd.holding else 0.0)
         self._paused = float(np.linalg.norm(F_h)) >= (RESUME_FORCE if self._paused else PAUSE_FORCE)
@@ -383,4 +391,6 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
             "block_in_hand": self.grasp.in_hand is not None,
             "payload": self.grasp.payload,
             "diverged": diverged,  # "" or the reason the simulation diverged
+            "protective_stop": self._stop_event,
+            "protective_stop_active": self.protective_stop.active,
         }

@@ -62,6 +62,12 @@ transient one), else 0 — the safe-RL convention — split into
 ``approach_velocity_robot``, ``penetration_robot``, ``violation_robot`` /
 ``violation_human`` and ``contact_force_robot`` / ``contact_force_human``
 (:mod:`hrc_gym.envs.attribution`).
+Protective stop (:class:`~hrc_gym.envs.protective_stop.ProtectiveStop`, as a UR controller
+does): a joint faster than its speed limit (180 deg/s) at any physics substep sets
+``protective_stop`` to ``{"joint", "speed", "limit", "time"}`` (the fastest joint over its limit,
+rad/s) on every step in which one was over it (else None); from
+then on ``protective_stop_active`` is True, the action is ignored and the arm brakes to
+standstill, until every joint has been under 0.01 rad/s for 0.5 s.
 With ``safety_filter=`` the filter adds its own fields (``filter_*``, ``barrier_*``,
 ``tau_nominal``, ``tau``; see :class:`hrc_gym.wrappers.SafetyFilter`).
 """
@@ -72,6 +78,7 @@ COMMON_ARGS = """
 | ``reset_noise_scale`` | 0.01 rad | joint noise at reset |
 | ``hand_start_noise`` | 0.02 m | ``U(±hand_start_noise)`` per axis added to ``hand_start`` at reset |
 | ``contact_type`` | ``"transient"`` | the contact the ground-truth monitor (and a filter, which must agree) assumes: ``"transient"`` (the body part may recoil; limit ``F_transient``, ISO/TS 15066 Table A.2 allows 2 × the quasi-static force; the paper's hand keeps 140 N) or ``"quasi_static"`` (clamped; limit ``F_c``, ``m_e = m_r``); the monitor judges a contact quasi-static anyway when the hand touches the table or the contact lasts over 0.5 s |
+| ``protective_stop`` | True | brake the arm to a stop when a joint exceeds its speed limit (above); False only flags it |
 | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
 | ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` (a mapping) passes its arguments; the filter takes the env's ``body_region`` (a different ``filter_kwargs["body_region"]`` is an error) |
 | ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std), compensated by prediction and sphere inflation (``HumanTracker``); an error together with ``filter_kwargs["tracker"]`` |

@@ -31,10 +31,14 @@ def _region(body_region: str | BodyRegion | None, env_region: BodyRegion | None)
 class NoFilter(SafetyFilter):
     """Comparative method I: no safety set, no QP. ``τ = clip(τ_nom, -tau_max, tau_max)`` per
     joint and nothing else; with the unified task controller as nominal that is its own
-    torque, the optimum of eq. (33) (``T_c`` only). Reports the same ``info`` fields
+    torque, the optimum of eq. (33) (``T_c`` only). The hard rows (joint speed/range, the
+    table: :class:`~hrc_gym.safety.hard_set.HardRows`) are off for method I by default — it is
+    the no-filter baseline; the simulated robot's protective stop still enforces the speed
+    limit — and ``hard_rows=HardRows()`` turns them on. Reports the same ``info`` fields
     (``filter_stage="hint"``, no ``barrier_*``)."""
 
     name = "none"
+    hard_rows_default = False
 
 
 class TVZCBFFilter(SafetyFilter):

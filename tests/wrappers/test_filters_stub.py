@@ -5,6 +5,9 @@ import pytest
 
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.robot import RobotModel
+from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.hard_set import HardRows
+from hrc_gym.wrappers.safety_filter import BRAKE_GAIN
 from hrc_gym.wrappers import FILTERS, NoFilter, SSMFilter, TVZCBFFilter, get_filter
 from tests.wrappers.stub_env import StubEnv
 
@@ -25,10 +28,31 @@ def test_no_active_constraint_returns_nominal_unchanged(cls, objective):
 
 
 def test_nominal_outside_limits_is_clipped():
-    env = NoFilter(StubEnv(), robot=ROBOT, objective="joint")
+    env = NoFilter(StubEnv(), robot=ROBOT, objective="joint", hard_rows=HardRows.off())
     env.reset(seed=0)
     env.step(np.array([500.0, 0, 0, 0, 0, -90.0]))
     np.testing.assert_allclose(env.unwrapped.received[-1], [150.0, 0, 0, 0, 0, -28.0], atol=1e-6)
+
+
+def test_hard_rows_keep_the_joint_speed_rows():
+    # -28 N m on the light wrist 3 from rest: -903 rad/s², 9 rad/s after one 10 ms step; the
+    # speed row allows q̈ >= -qd_lam (q̇_max + q̇) only (on by default for tvzcbf/ssm; method I
+    # gets them when asked, here)
+    env = NoFilter(StubEnv(), robot=ROBOT, objective="joint", hard_rows=HardRows())
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([0.0, 0, 0, 0, 0, -28.0]))
+    s = ROBOT.compute(StubEnv().q, np.zeros(6))
+    qdd = s.Minv @ env.unwrapped.received[-1] + s.qdd_free
+    assert qdd[5] >= -50.0 * 0.95 * np.pi - 1e-6
+    assert "qd_lim:joint6-" in info["filter_active"] and info["filter_status"] == "optimal"
+
+
+def test_method_i_has_no_hard_rows_by_default():
+    env = NoFilter(StubEnv(), robot=ROBOT, objective="joint")
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([0.0, 0, 0, 0, 0, -28.0]))
+    np.testing.assert_array_equal(env.unwrapped.received[-1], [0.0, 0, 0, 0, 0, -28.0])
+    assert info["filter_active"] == () and info["filter_stage"] == "hint"
 
 
 def test_fast_approaching_hand_activates_tvzcbf_rows_and_changes_tau():
@@ -92,3 +116,20 @@ def test_user_filter_with_list_rows_goes_through_the_checked_problem():
     assert info["tau"][0] == pytest.approx(0.5, abs=1e-9) and info["filter_active"] == ("cap0",)
     np.testing.assert_allclose(info["tau"][1:], TAU_NOM[1:], atol=1e-9)
     assert info["filter_stage"] in ("corrected", "solver")
+
+
+def test_fallback_brake_respects_the_joint_rows():
+    # elbow 0.02 rad inside its range margin and moving toward it at 0.5 rad/s; wrist 3 at 3.3 rad/s
+    q = StubEnv().q.copy()
+    q[2] = ROBOT.q_max[2] - 0.07
+    qd = np.array([0.0, 0.0, 0.5, 0.0, 0.0, 3.3])
+    env = NoFilter(StubEnv(q=q, qd=qd), robot=ROBOT, objective="joint")
+    _, info = env.reset(seed=0)
+    s = ROBOT.compute(q, qd, np.zeros(2), np.zeros(2))
+    ctx = SafetyContext.build(s, np.zeros(3), np.zeros(3))
+    tau = env._brake(ctx)
+    lo, hi = env.hard.accel_bounds(ctx, 6)
+    qdd = s.Minv @ tau + ctx.qdd0
+    assert np.all(qdd >= lo - 1e-9) and np.all(qdd <= hi + 1e-9)
+    assert qdd[2] < -BRAKE_GAIN * qd[2]  # saturated: braking harder than -K_b q̇ near the range end
+    assert np.all(np.abs(tau) <= ROBOT.tau_max)

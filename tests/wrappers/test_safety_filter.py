@@ -3,6 +3,8 @@ and SSM clip first, then filter, and pass the clipped nominal bit-unchanged when
 active; info is a copy and timing is opt-in; conflicting or wrong arguments are errors."""
 import gymnasium as gym
 import numpy as np
+
+from hrc_gym.safety.hard_set import HardRows
 import pytest
 
 import hrc_gym  # noqa: F401
@@ -52,7 +54,8 @@ def test_filters_clip_first_and_pass_the_clipped_nominal_when_no_row_is_active(c
     # Gravity plus a little on joints 1-5 and a wrist-3 torque beyond its 28 N m limit: the
     # clipped wrist torque spins the tool about its axis, which moves no capsule end and not
     # the TCP, so no safety row becomes active and the clipped nominal must pass bit-unchanged.
-    env = cls(TrackEnv(**FAR))
+    # The hard rows are off here: 28 N m on wrist 3 would reach its speed limit within a step.
+    env = cls(TrackEnv(**FAR), hard_rows=HardRows.off())
     env.reset(seed=0)
     gravity = env.unwrapped.data.qfrc_bias[env.unwrapped.ix.arm_qvel].copy()  # at rest: G(q)
     nominal = gravity + np.array([0.3, -0.2, 0.1, 0.05, -0.05, 0.0])
