@@ -36,10 +36,17 @@ def resolve_scenario(name: str) -> str:
 
 
 def run_episode(
-    env_id: str, filter_name: str, seed: int, max_steps: int | None = None, render: bool = False, progress: bool = False
+    env_id: str,
+    filter_name: str,
+    seed: int,
+    max_steps: int | None = None,
+    render: bool = False,
+    progress: bool = False,
+    filter_kwargs: dict | None = None,
 ):
     """One episode; returns ``(record, metrics, frames)``. ``render``: a frame every 4th
-    control step, from the first; ``progress``: a progress bar on stderr."""
+    control step, from the first; ``progress``: a progress bar on stderr; ``filter_kwargs``
+    (e.g. a ``tracker``) are passed to the filter besides the controller."""
     import gymnasium as gym
 
     import hrc_gym  # noqa: F401  (registers the ids in a worker process)
@@ -48,7 +55,8 @@ def run_episode(
     cls = scenario_class(env_id)
     ctrl = UnifiedTaskController(**getattr(cls, "CONTROLLER_KWARGS", {}))
     kwargs = {"render_mode": "rgb_array", "width": 480, "height": 360} if render else {}
-    env = gym.make(env_id, safety_filter=filter_name, filter_kwargs={"controller": ctrl, "record_timing": True}, **kwargs)
+    env = gym.make(env_id, safety_filter=filter_name,
+                   filter_kwargs={"controller": ctrl, "record_timing": True, **(filter_kwargs or {})}, **kwargs)
     base = env.unwrapped
     _, info = env.reset(seed=seed)
     rec = EpisodeRecorder(
@@ -122,11 +130,16 @@ TABLE_FIELDS = (
     ("peak_contact_force", "peak F [N]", "{:.0f}"),
     ("force_ratio", "F/F_c", "{:.2f}"),
     ("cost_rate", "cost", "{:.3f}"),
+    ("cost_robot_rate", "cost_robot", "{:.3f}"),
+    ("cost_human_rate", "cost_human", "{:.3f}"),
     ("worst_violation", "viol [m/s]", "{:.3f}"),
+    ("worst_violation_robot", "viol_robot [m/s]", "{:.3f}"),
+    ("worst_violation_human", "viol_human [m/s]", "{:.3f}"),
     ("min_h", "min h", "{:.3f}"),
     ("relaxed_steps", "relaxed", "{:.0f}"),
     ("time_to_contact", "t_contact [s]", "{:.2f}"),
     ("max_ee_speed_near", "v_EE near [m/s]", "{:.3f}"),
+    ("max_ee_speed_near_robot", "v_EE near robot [m/s]", "{:.3f}"),
     ("tracking_rmse", "RMSE [m]", "{:.3f}"),
     ("guiding_error", "guide err [m]", "{:.3f}"),
     ("handover_success", "handover", "{:.2f}"),

@@ -42,7 +42,8 @@ conditions; ``"solver"``; ``"relaxed"``; ``"fallback"``; :data:`hrc_gym.safety.q
 ``filter_objective``,
 ``filter_slack`` (max row violation of the returned τ), ``tau_nominal``, ``tau``, ``filter_correction``
 (``‖τ - τ_nom‖``), ``filter_active`` (labels of the rows at their bound),
-``filter_message``, and the set's barrier quantities ``barrier_*``. Every field is a
+``filter_message``, the set's barrier quantities ``barrier_*``, the tracker's assumed
+perception bounds ``tracker_*`` (:class:`HumanTracker`). Every field is a
 function of the seed and the actions (Gymnasium's ``check_env`` checks this) and a new
 object each step. Wall-clock timings are opt-in, ``record_timing=True`` (``hrc-gym bench``
 turns it on): ``filter_solve_time``, ``filter_time`` and its parts ``filter_time_model``,
@@ -225,6 +226,7 @@ class SafetyFilter(gym.Wrapper):
         for k, v in rows.info.items():
             if k in _BARRIER_KEYS:
                 fields[_BARRIER_KEYS[k]] = np.array(v, copy=True) if isinstance(v, np.ndarray) else v
+        fields.update(self.tracker.report)  # the perception bounds the filter assumed (tracker.py)
         return fields
 
     def _unfiltered(self, prob: QPProblem, tau_c: np.ndarray) -> QPResult:

@@ -16,9 +16,40 @@ def test_ideal_tracker_reports_the_truth():
 
 
 def test_latency_delays_by_whole_steps():
-    tr = HumanTracker(latency_steps=3)
+    tr = HumanTracker(latency_steps=3, compensate=False)
     seen = [tr.observe(_info(k)).p[0, 0] for k in range(8)]
     assert seen == [0, 0, 0, 0, 1, 2, 3, 4]
+    assert tr.observe(_info(8)).r[0] == 0.05 and tr.report["tracker_inflation"] == 0.0
+
+
+def test_compensation_predicts_over_the_latency_and_inflates_by_the_bounds():
+    # the hand moves 1 m per 1-s step: constant-velocity prediction is exact, from the first step
+    tr = HumanTracker(latency_steps=3, dt=1.0, hand_acc_bound=0.1, position_noise=0.0)
+    seen = [tr.observe(_info(k)).p[0, 0] for k in range(8)]
+    assert seen == list(range(8))
+    assert tr.observe(_info(8)).r[0] == pytest.approx(0.05 + 0.5 * 0.1 * 3.0**2)
+    tr = HumanTracker(latency_steps=5, position_noise=0.005, seed=0)  # the default: compensated
+    r = tr.observe(_info(0)).r[0]
+    assert tr.report["tracker_prediction_bound"] == pytest.approx(0.5 * (150 / 5.6) * 0.05**2)
+    assert tr.report["tracker_noise_bound"] == pytest.approx(4 * 0.005)
+    assert r == pytest.approx(0.05 + tr.report["tracker_inflation"])
+    assert tr.report["tracker_predicted"] and tr.report["tracker_latency"] == pytest.approx(0.05)
+
+
+def test_prediction_error_stays_within_its_bound_for_a_bounded_acceleration():
+    # a hand whose acceleration switches sign (|a| <= a_max): the predicted centre is never
+    # further from the true one than the inflation's prediction part
+    a_max, dt, L = 20.0, 0.01, 6
+    rng = np.random.default_rng(1)
+    tr = HumanTracker(latency_steps=L, hand_acc_bound=a_max, dt=dt)
+    p, v = np.zeros(3), np.zeros(3)
+    worst = 0.0
+    for k in range(400):
+        a = a_max * np.sign(rng.uniform(-1, 1, 3)) / np.sqrt(3)
+        rep = tr.observe({"hand_pos": p, "hand_vel": v, "hand_acc": a})
+        worst = max(worst, float(np.linalg.norm(rep.p[0] - p)))
+        p, v = p + v * dt + 0.5 * a * dt**2, v + a * dt
+    assert 0 < worst <= tr.report["tracker_prediction_bound"] + 1e-12
 
 
 def test_noise_is_seeded_and_has_the_given_scale():
@@ -35,3 +66,36 @@ def test_bad_options():
         HumanTracker(latency_steps=-1)
     with pytest.raises(ValueError, match="position_noise"):
         HumanTracker(position_noise=np.nan)
+
+
+def _approach_wrist_2(tracker):
+    """Track-v0 under TV-ZCBF, the hand approaching wrist 2 at 0.6 m/s: counts per step kind."""
+    import gymnasium as gym
+
+    import hrc_gym  # noqa: F401
+    from hrc_gym.control.unified import UnifiedTaskController
+
+    ctrl = UnifiedTaskController()
+    env = gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"controller": ctrl, "tracker": tracker},
+                   human=("approach", {"link": "wrist_2", "speed": 0.6, "start_time": 1.0}))
+    _, info = env.reset(seed=0)
+    n = {"cost": 0, "robot": 0, "over": 0}
+    for _ in range(450):
+        _, _, _, _, info = env.step(ctrl(info))
+        if info["filter_status"] == "optimal":
+            n["cost"] += info["cost"] > 0
+            n["robot"] += info["cost_robot"] > 0
+            n["over"] += info["contact_force"] > 140.0
+    env.close()
+    return n, info
+
+
+def test_compensation_in_the_physics_latency_5_noise_5mm():
+    # the issue's setting: 5 steps of latency and 5 mm of noise, a hand moving into the arm
+    raw, _ = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005, compensate=False))
+    comp, info = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005))
+    assert raw["cost"] >= 10  # uncompensated: the true margin is violated in optimal steps
+    assert comp["cost"] <= raw["cost"] / 3  # measured 34 -> 3 (the velocity error is not covered)
+    assert raw["robot"] == comp["robot"] == 0 and raw["over"] == comp["over"] == 0
+    assert info["tracker_predicted"] and info["tracker_latency"] == pytest.approx(0.05)
+    assert info["tracker_inflation"] == pytest.approx(0.5 * (150 / 5.6) * 0.05**2 + 4 * 0.005)
