@@ -43,10 +43,18 @@ def run_episode(
     render: bool = False,
     progress: bool = False,
     filter_kwargs: dict | None = None,
+    human=None,
+    env_kwargs: dict | None = None,
+    record_human: bool = False,
+    stop_after_violation: int | None = None,
 ):
     """One episode; returns ``(record, metrics, frames)``. ``render``: a frame every 4th
     control step, from the first; ``progress``: a progress bar on stderr; ``filter_kwargs``
-    (e.g. a ``tracker``) are passed to the filter besides the controller."""
+    (e.g. a ``tracker``) are passed to the filter besides the controller. ``human`` (a
+    behaviour spec; default the scenario's) and ``env_kwargs`` go to ``gym.make``;
+    ``record_human``: the human is wrapped in a :class:`~hrc_gym.human.recording.Recording`
+    and ``record["hand"]`` is its hand log; ``stop_after_violation``: end the episode that
+    many steps after the first robot-caused violation (``info["cost_robot"]``)."""
     import gymnasium as gym
 
     import hrc_gym  # noqa: F401  (registers the ids in a worker process)
@@ -56,9 +64,15 @@ def run_episode(
     ctrl = UnifiedTaskController(**getattr(cls, "CONTROLLER_KWARGS", {}))
     kwargs = {"render_mode": "rgb_array", "width": 480, "height": 360} if render else {}
     env = gym.make(env_id, safety_filter=filter_name,
-                   filter_kwargs={"controller": ctrl, "record_timing": True, **(filter_kwargs or {})}, **kwargs)
+                   filter_kwargs={"controller": ctrl, "record_timing": True, **(filter_kwargs or {})},
+                   **({} if human is None else {"human": human}), **(env_kwargs or {}), **kwargs)
     base = env.unwrapped
     _, info = env.reset(seed=seed)
+    if record_human:
+        from hrc_gym.human.recording import Recording
+
+        base.behaviour = Recording(behaviour=base.behaviour)  # already reset: logs from the first step
+    stop_at = None
     rec = EpisodeRecorder(
         {
             "scenario": env_id,
@@ -83,11 +97,15 @@ def run_episode(
         if render and len(frames) < 100000 and k % 4 == 0:
             frames.append(env.render())
         bar.update()
-        if terminated or truncated:
+        if stop_after_violation is not None and stop_at is None and info.get("cost_robot", 0.0) == 1.0:
+            stop_at = k + int(stop_after_violation)
+        if terminated or truncated or (stop_at is not None and k >= stop_at):
             break
     bar.close()
     env.close()
     record = rec.record()
+    if record_human:
+        record["hand"] = base.behaviour.log()
     for key in ("p_g", "completion_time", "phases_done", "block_in_hand"):
         if key in info:
             record["meta"][key] = info[key]

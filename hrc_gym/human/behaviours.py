@@ -6,6 +6,7 @@ from hrc_gym.human.behaviours_approach import Approach
 from hrc_gym.human.behaviours_contact import Guide, Handover
 from hrc_gym.human.behaviours_motion import PassBy, RandomReach, Reach, Still, Trajectory
 from hrc_gym.human.behaviours_sequence import Sequence, WaitForTask
+from hrc_gym.human.recording import Recording, Replay
 
 __all__ = [
     "Still",
@@ -18,4 +19,6 @@ __all__ = [
     "Handover",
     "Sequence",
     "WaitForTask",
+    "Recording",
+    "Replay",
 ]

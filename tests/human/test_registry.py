@@ -12,7 +12,7 @@ from hrc_gym.human import (
 )
 
 EXPECTED = {"still", "reach", "approach", "pass_by", "random_reach", "callable", "guide",
-            "handover", "sequence", "wait_for_task"}
+            "handover", "sequence", "wait_for_task", "recording", "replay"}
 
 
 def test_registry_names_match_classes():
@@ -21,7 +21,7 @@ def test_registry_names_match_classes():
         assert issubclass(cls, HumanBehaviour) and cls.name == name
 
 
-@pytest.mark.parametrize("name", sorted(EXPECTED - {"callable", "sequence"}))
+@pytest.mark.parametrize("name", sorted(EXPECTED - {"callable", "sequence", "replay"}))
 def test_make_by_name_uses_defaults(name):
     b = make_behaviour(name)
     assert type(b) is BEHAVIOURS[name]

@@ -1,0 +1,245 @@
+"""FailureCase: a replayable robot-caused violation (JSON, version 1), and its replay.
+
+A case holds everything an episode needs to run again bit for bit: the env id, seed,
+filter and its options, the env's kwargs, the number of control steps and the hand's
+commands, one HandCommand per step (:mod:`hrc_gym.human.recording`). Replaying runs the
+same :func:`hrc_gym.bench.run_episode` (the paper's unified task controller behind the
+filter) with ``human=("replay", {"commands": hand})`` and compares the *outcome*:
+
+| key | meaning |
+|---|---|
+| ``first_robot_violation_step`` | first step index (0-based) with ``info["cost_robot"] == 1``, or None |
+| ``robot_violation_steps`` | every such step index |
+| ``peak_force_ratio`` | ``max_t contact_force / F_c`` |
+| ``statuses`` | ``{filter_status: steps}`` over the episode |
+| ``violation_statuses`` | ``{filter_status: steps}`` over the robot-violation steps |
+
+with float equality (JSON keeps float64 exactly). ``label``: ``"baseline"`` (a failure of
+method I / SSM, expected), ``"fault"`` (a TV-ZCBF failure it must not have: the step was
+``optimal``) or ``"limit"`` (TV-ZCBF outside its assumptions — Assumption 1/2 fails or a
+Remark-2 trap: it flags the violating steps ``relaxed``/``fallback``). ``source``:
+``"search"``, ``"adversary"`` or ``"bench"``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections import Counter
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hrc_gym.human.recording import log_to_arrays
+
+__all__ = ["VERSION", "LABELS", "SOURCES", "FailureCase", "ReplayResult", "outcome_of", "case_from_record",
+           "save", "load", "replay", "label_for"]
+
+VERSION = 1
+LABELS = ("fault", "limit", "baseline")
+SOURCES = ("search", "adversary", "bench")
+OUTCOME_KEYS = ("first_robot_violation_step", "robot_violation_steps", "peak_force_ratio", "statuses",
+                "violation_statuses")
+FLAGGED = ("relaxed", "fallback")  # statuses by which a filter says it could not keep the safety rows
+_REQUIRED = ("version", "env_id", "seed", "safety_filter", "filter_kwargs", "env_kwargs", "max_steps", "hand",
+             "outcome", "label", "note", "source")
+
+
+@dataclass
+class FailureCase:
+    """One replayable episode (module docstring); ``save``/``load`` write and read JSON v1."""
+
+    env_id: str
+    seed: int
+    safety_filter: str
+    max_steps: int
+    hand: dict
+    outcome: dict
+    filter_kwargs: dict = field(default_factory=dict)
+    env_kwargs: dict = field(default_factory=dict)
+    label: str = "baseline"
+    note: str = ""
+    source: str = "search"
+    version: int = VERSION
+
+    def __post_init__(self) -> None:
+        _check(self.to_json(), "FailureCase")
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        return {k: d[k] for k in _REQUIRED}
+
+    def save(self, path: str | Path) -> Path:
+        """Write the case as JSON (version 1) to ``path``; returns the path."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(self.to_json(), indent=1, allow_nan=False) + "\n")
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> FailureCase:
+        return load(path)
+
+    @property
+    def steps(self) -> int:
+        return len(self.hand["p"])
+
+
+@dataclass
+class ReplayResult:
+    """What a replay did: its ``outcome``, whether it ``match``-es the case's bit for bit
+    (``mismatches`` names each differing key, recorded vs replayed), its ``metrics`` and ``record``."""
+
+    outcome: dict
+    match: bool
+    mismatches: list[str]
+    metrics: dict
+    record: dict
+
+
+def _fail(what: str, msg: str) -> None:
+    raise ValueError(f"{what}: {msg}")
+
+
+def _check(d: Any, what: str) -> None:
+    """Validate a case's JSON dict; ValueError naming the field and what is valid."""
+    from hrc_gym.bench import SCENARIOS
+    from hrc_gym.wrappers import FILTERS
+
+    if not isinstance(d, dict):
+        _fail(what, f"a failure case is a JSON object, got {type(d).__name__}")
+    missing = [k for k in _REQUIRED if k not in d]
+    if missing:
+        _fail(what, f"missing field(s) {', '.join(missing)}; a version-1 case has {', '.join(_REQUIRED)}")
+    unknown = sorted(str(k) for k in d if k not in _REQUIRED)
+    if unknown:
+        _fail(what, f"unknown field(s) {', '.join(unknown)}; valid: {', '.join(_REQUIRED)}")
+    if d["version"] != VERSION:
+        _fail(what, f"version must be {VERSION}, got {d['version']!r}")
+    if d["env_id"] not in SCENARIOS:
+        _fail(what, f"env_id {d['env_id']!r} is not a scenario; valid: {', '.join(SCENARIOS)}")
+    if d["safety_filter"] not in FILTERS:
+        _fail(what, f"safety_filter {d['safety_filter']!r} unknown; valid: {', '.join(FILTERS)}")
+    for k in ("seed", "max_steps"):
+        if not isinstance(d[k], int) or isinstance(d[k], bool) or d[k] < (0 if k == "seed" else 1):
+            _fail(what, f"{k} must be an integer >= {0 if k == 'seed' else 1}, got {d[k]!r}")
+    for k in ("filter_kwargs", "env_kwargs"):
+        if not isinstance(d[k], dict):
+            _fail(what, f"{k} must be a JSON object, got {type(d[k]).__name__}")
+        try:
+            json.dumps(d[k], allow_nan=False)
+        except (TypeError, ValueError) as exc:
+            _fail(what, f"{k} must be JSON-able (numbers, strings, lists, objects): {exc}")
+    if "human" in d["env_kwargs"]:
+        _fail(what, "env_kwargs must not set 'human': the case's hand log is the human")
+    arrays = log_to_arrays(d["hand"], f"{what}.hand")
+    if len(arrays["p"]) != d["max_steps"]:
+        _fail(what, f"hand has {len(arrays['p'])} steps but max_steps is {d['max_steps']}: one command per step")
+    if d["label"] not in LABELS:
+        _fail(what, f"label {d['label']!r} unknown; valid: {', '.join(LABELS)}")
+    if d["source"] not in SOURCES:
+        _fail(what, f"source {d['source']!r} unknown; valid: {', '.join(SOURCES)}")
+    if not isinstance(d["note"], str):
+        _fail(what, f"note must be a string, got {type(d['note']).__name__}")
+    o = d["outcome"]
+    if not isinstance(o, dict) or set(o) != set(OUTCOME_KEYS):
+        got = sorted(o) if isinstance(o, dict) else type(o).__name__
+        _fail(what, f"outcome must have exactly the keys {', '.join(OUTCOME_KEYS)}; got {got}")
+    first = o["first_robot_violation_step"]
+    if first is not None and (not isinstance(first, int) or first < 0):
+        _fail(what, f"outcome.first_robot_violation_step must be null or an integer >= 0, got {first!r}")
+    steps = o["robot_violation_steps"]
+    if not isinstance(steps, list) or not all(isinstance(s, int) for s in steps):
+        _fail(what, "outcome.robot_violation_steps must be a list of step indices")
+    if (steps[0] if steps else None) != first:
+        _fail(what, "outcome.first_robot_violation_step must be the first of robot_violation_steps")
+    if not isinstance(o["peak_force_ratio"], (int, float)) or not math.isfinite(o["peak_force_ratio"]):
+        _fail(what, f"outcome.peak_force_ratio must be a finite number, got {o['peak_force_ratio']!r}")
+    for k in ("statuses", "violation_statuses"):
+        if not isinstance(o[k], dict) or not all(isinstance(v, int) for v in o[k].values()):
+            _fail(what, f"outcome.{k} must map a filter status to a step count")
+    if d["label"] == "limit" and steps and not set(o["violation_statuses"]) <= set(FLAGGED):
+        _fail(what, f"a 'limit' case's violating steps must all be flagged {'/'.join(FLAGGED)}; "
+                    f"got {o['violation_statuses']} (an unflagged violation is a 'fault')")
+
+
+def load(path: str | Path) -> FailureCase:
+    """Read and validate a case; ValueError naming the file and what is wrong."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ValueError(f"cannot read failure case {str(path)!r}: {exc.strerror or exc}") from None
+    try:
+        d = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not JSON ({exc})") from None
+    _check(d, str(path))
+    return FailureCase(**d)
+
+
+def save(case: FailureCase, path: str | Path) -> Path:
+    return case.save(path)
+
+
+def outcome_of(record: dict) -> dict:
+    """The outcome (module docstring) of an episode record of :func:`hrc_gym.bench.run_episode`."""
+    S, meta = record["steps"], record["meta"]
+    n = len(S["reward"])
+    cost_r = np.asarray(S.get("cost_robot", np.zeros(n)), dtype=float)
+    status = S.get("filter_status", np.full(n, "", dtype=str))
+    viol = [int(i) for i in np.flatnonzero(cost_r == 1.0)]
+    f = np.asarray(S.get("contact_force", np.zeros(n)), dtype=float)
+    return {
+        "first_robot_violation_step": viol[0] if viol else None,
+        "robot_violation_steps": viol,
+        "peak_force_ratio": float(np.max(f, initial=0.0) / float(meta["F_c"])),
+        "statuses": {str(k): int(v) for k, v in sorted(Counter(status.tolist()).items())},
+        "violation_statuses": {str(k): int(v) for k, v in sorted(Counter(status[viol].tolist()).items())},
+    }
+
+
+def label_for(safety_filter: str, outcome: dict) -> str:
+    """``baseline`` for method I / SSM; for TV-ZCBF ``limit`` if every robot-violation step is
+    flagged relaxed/fallback, else ``fault``."""
+    if safety_filter != "tvzcbf":
+        return "baseline"
+    return "limit" if set(outcome["violation_statuses"]) <= set(FLAGGED) else "fault"
+
+
+def case_from_record(record: dict, *, env_id: str, seed: int, safety_filter: str, filter_kwargs: dict | None = None,
+                     env_kwargs: dict | None = None, source: str = "search", note: str = "",
+                     label: str | None = None) -> FailureCase:
+    """A case from a ``run_episode(..., record_human=True)`` record (its ``"hand"`` log)."""
+    if "hand" not in record:
+        raise ValueError("record has no hand log: run the episode with record_human=True")
+    out = outcome_of(record)
+    return FailureCase(env_id=env_id, seed=int(seed), safety_filter=safety_filter, max_steps=len(record["hand"]["p"]),
+                       hand=record["hand"], outcome=out, filter_kwargs=dict(filter_kwargs or {}),
+                       env_kwargs=dict(env_kwargs or {}), label=label or label_for(safety_filter, out),
+                       note=note, source=source)
+
+
+def _differences(recorded: dict, replayed: dict) -> list[str]:
+    diff = []
+    for k in OUTCOME_KEYS:
+        a, b = recorded[k], replayed[k]
+        same = (type(a) is type(b) or {type(a), type(b)} <= {int, float}) and a == b
+        if not same:
+            diff.append(f"{k}: recorded {a!r}, replayed {b!r}")
+    return diff
+
+
+def replay(case: FailureCase, max_steps: int | None = None) -> ReplayResult:
+    """Re-run ``case`` (same id, seed, filter and kwargs, ``human=("replay", ...)``) for
+    ``max_steps`` (default the case's) and compare its outcome with the recorded one."""
+    from hrc_gym.bench import run_episode
+
+    record, metrics, _ = run_episode(
+        case.env_id, case.safety_filter, case.seed, max_steps=max_steps or case.max_steps,
+        filter_kwargs=case.filter_kwargs, human=("replay", {"commands": case.hand}), env_kwargs=case.env_kwargs)
+    out = outcome_of(record)
+    diff = _differences(case.outcome, out)
+    return ReplayResult(outcome=out, match=not diff, mismatches=diff, metrics=metrics, record=record)
