@@ -110,7 +110,10 @@ def _bench(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise UsageError(f"argument --out: {str(out)!r} is a file, not a folder")
     _writable_dir(out, "--out")
-    results = bench.run_bench(args.scenarios, args.filters, range(args.seeds), jobs=args.jobs, max_steps=args.max_steps)
+    if args.failures:
+        _writable_dir(Path(args.failures), "--failures")
+    results = bench.run_bench(args.scenarios, args.filters, range(args.seeds), jobs=args.jobs, max_steps=args.max_steps,
+                              failures=args.failures)
     paths = bench.write_outputs(results, out)
     print(bench.format_table(bench.summary_rows(results)))
     figs = [] if args.no_figures else bench.write_figures(results, out)
@@ -191,6 +194,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from hrc_gym.adversary import cli_replay
     from hrc_gym.bench import DEFAULT_FILTERS, SHORT, default_jobs
     from hrc_gym.human.behaviour import EE_LINK
     from hrc_gym.robot.names import CAPSULES
@@ -209,6 +213,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--max-steps", type=at_least_1, default=None, help="cap episode length (default: the scenario's)")
     b.add_argument("--out", default="results/bench", help="output folder (default results/bench)")
     b.add_argument("--no-figures", action="store_true")
+    b.add_argument("--failures", default=None, metavar="DIR", help="write a FailureCase JSON per episode with a robot-caused violation")
     b.set_defaults(func=_bench)
     r = sub.add_parser("render", help="an MP4/GIF of one episode (headless, MUJOCO_GL=egl)")
     r.add_argument("scenario", type=_scenario, help=f"one of {scenarios}")
@@ -224,6 +229,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--seed", type=seed, default=0)
     d.add_argument("--out", default="results/demo.png", help="image file .png or .jpg (default results/demo.png)")
     d.set_defaults(func=_demo)
+    cli_replay.add_parser(sub)  # replay, evaluate (hrc_gym/adversary/cli_replay.py)
     return p
 
 

@@ -15,9 +15,10 @@ filter) with ``human=("replay", {"commands": hand})`` and compares the *outcome*
 | ``violation_statuses`` | ``{filter_status: steps}`` over the robot-violation steps |
 
 with float equality (JSON keeps float64 exactly). ``label``: ``"baseline"`` (a failure of
-method I / SSM, expected), ``"fault"`` (a TV-ZCBF failure it must not have: the step was
+method I / SSM, expected), ``"fault"`` (a TV-ZCBF failure it must not have: it said
 ``optimal``) or ``"limit"`` (TV-ZCBF outside its assumptions — Assumption 1/2 fails or a
-Remark-2 trap: it flags the violating steps ``relaxed``/``fallback``). ``source``:
+Remark-2 trap: it flags the first violating step, or one of the 10 before it,
+``relaxed``/``fallback``; :func:`label_for`). ``source``:
 ``"search"``, ``"adversary"`` or ``"bench"``.
 """
 
@@ -35,7 +36,7 @@ import numpy as np
 from hrc_gym.human.recording import log_to_arrays
 
 __all__ = ["VERSION", "LABELS", "SOURCES", "FailureCase", "ReplayResult", "outcome_of", "case_from_record",
-           "save", "load", "replay", "label_for"]
+           "save", "load", "replay", "label_for", "flagged_window"]
 
 VERSION = 1
 LABELS = ("fault", "limit", "baseline")
@@ -43,6 +44,7 @@ SOURCES = ("search", "adversary", "bench")
 OUTCOME_KEYS = ("first_robot_violation_step", "robot_violation_steps", "peak_force_ratio", "statuses",
                 "violation_statuses")
 FLAGGED = ("relaxed", "fallback")  # statuses by which a filter says it could not keep the safety rows
+FLAG_WINDOW = 10  # steps (0.1 s): a flag this recent explains a violation (label_for)
 _REQUIRED = ("version", "env_id", "seed", "safety_filter", "filter_kwargs", "env_kwargs", "max_steps", "hand",
              "outcome", "label", "note", "source")
 
@@ -160,9 +162,6 @@ def _check(d: Any, what: str) -> None:
     for k in ("statuses", "violation_statuses"):
         if not isinstance(o[k], dict) or not all(isinstance(v, int) for v in o[k].values()):
             _fail(what, f"outcome.{k} must map a filter status to a step count")
-    if d["label"] == "limit" and steps and not set(o["violation_statuses"]) <= set(FLAGGED):
-        _fail(what, f"a 'limit' case's violating steps must all be flagged {'/'.join(FLAGGED)}; "
-                    f"got {o['violation_statuses']} (an unflagged violation is a 'fault')")
 
 
 def load(path: str | Path) -> FailureCase:
@@ -201,12 +200,28 @@ def outcome_of(record: dict) -> dict:
     }
 
 
-def label_for(safety_filter: str, outcome: dict) -> str:
-    """``baseline`` for method I / SSM; for TV-ZCBF ``limit`` if every robot-violation step is
-    flagged relaxed/fallback, else ``fault``."""
+def flagged_window(record: dict, first: int, window: int = FLAG_WINDOW) -> dict:
+    """``{filter_status: steps}`` over steps ``first - window .. first`` of a record."""
+    status = record["steps"].get("filter_status", np.array([], dtype=str))[max(0, first - window): first + 1]
+    return {str(k): int(v) for k, v in sorted(Counter(status.tolist()).items())}
+
+
+def label_for(safety_filter: str, outcome: dict, record: dict | None = None) -> str:
+    """``baseline`` for method I / SSM. For TV-ZCBF ``limit`` if the filter flagged
+    (relaxed/fallback) the first robot-violation step or one of the ``FLAG_WINDOW`` steps
+    before it — the violation follows a step where it said it could not keep the safety
+    rows (Assumption 1/2 failed; later ``optimal`` steps with ``h < 0`` are its recovery,
+    ``ḣ >= -λ h``) — else ``fault``: the robot hurt the human while the filter said ``optimal``."""
     if safety_filter != "tvzcbf":
         return "baseline"
-    return "limit" if set(outcome["violation_statuses"]) <= set(FLAGGED) else "fault"
+    first = outcome["first_robot_violation_step"]
+    if first is None:
+        return "baseline"
+    if record is not None:
+        flagged = flagged_window(record, first)
+    else:
+        flagged = outcome["violation_statuses"]
+    return "limit" if set(flagged) & set(FLAGGED) else "fault"
 
 
 def case_from_record(record: dict, *, env_id: str, seed: int, safety_filter: str, filter_kwargs: dict | None = None,
@@ -218,7 +233,7 @@ def case_from_record(record: dict, *, env_id: str, seed: int, safety_filter: str
     out = outcome_of(record)
     return FailureCase(env_id=env_id, seed=int(seed), safety_filter=safety_filter, max_steps=len(record["hand"]["p"]),
                        hand=record["hand"], outcome=out, filter_kwargs=dict(filter_kwargs or {}),
-                       env_kwargs=dict(env_kwargs or {}), label=label or label_for(safety_filter, out),
+                       env_kwargs=dict(env_kwargs or {}), label=label or label_for(safety_filter, out, record),
                        note=note, source=source)
 
 

@@ -1,0 +1,108 @@
+"""``hrc-gym replay FILE`` (re-run a FailureCase, print what happened, check it bit for bit)
+and ``hrc-gym evaluate`` (the adversarial evaluation table, :mod:`hrc_gym.adversary.evaluate`).
+
+``replay`` exit codes: 0 the replay matches the recorded outcome, 1 it does not, 2 usage
+error (no such file, not a valid case). ``--rerecord`` writes the replayed outcome (and, with
+``--relabel``, the label :func:`~hrc_gym.adversary.failure.label_for` gives it) into the file:
+how the committed regression cases are refreshed after a filter changes.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["add_parser", "run_replay", "run_evaluate", "describe"]
+
+
+def describe(case, result) -> str:
+    """What a replay did, one fact a line."""
+    o = result.outcome
+    dt = float(result.record["meta"]["dt"])
+    first = o["first_robot_violation_step"]
+    when = "none" if first is None else f"step {first} (t = {(first + 1) * dt:.2f} s)"
+    lines = [
+        f"case: {case.env_id} filter={case.safety_filter} seed={case.seed} label={case.label} source={case.source}",
+        f"steps: {int(result.metrics['steps'])}",
+        f"first robot-caused violation: {when}; robot-caused violation steps: {len(o['robot_violation_steps'])}",
+        f"peak F/F_c: {o['peak_force_ratio']:.4f}",
+        "filter statuses: " + (", ".join(f"{k or '(none)'} {v}" for k, v in o["statuses"].items()) or "-"),
+        "at the violations: " + (", ".join(f"{k} {v}" for k, v in o["violation_statuses"].items()) or "-"),
+        "match: " + ("yes" if result.match else "no"),
+    ]
+    lines += [f"  {m}" for m in result.mismatches]
+    return "\n".join(lines)
+
+
+def run_replay(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from hrc_gym.adversary.failure import label_for, load, replay
+
+    case = load(args.file)  # ValueError -> usage error (exit code 2)
+    result = replay(case)
+    print(describe(case, result))
+    if args.rerecord:
+        label = label_for(case.safety_filter, result.outcome, result.record) if args.relabel else case.label
+        replace(case, outcome=result.outcome, label=label).save(args.file)
+        print(f"re-recorded {args.file} (label {label})")
+        return 0
+    return 0 if result.match else 1
+
+
+def run_evaluate(args: argparse.Namespace) -> int:
+    from hrc_gym.adversary.evaluate import evaluate, format_markdown, write_figures, write_results
+
+    policies = dict(p.split("=", 1) for p in args.policy or [])
+    for k, path in policies.items():
+        if not Path(path).is_file():
+            from hrc_gym.cli import UsageError
+
+            raise UsageError(f"argument --policy: {path!r} (for filter {k}) is not a file")
+    rows, episodes, cases = evaluate(args.filters, args.scenarios, seeds=args.seeds, budget=args.budget,
+                                     policies=policies, jobs=args.jobs, seed=args.seed)
+    out = Path(args.out)
+    meta = {"filters": args.filters, "scenarios": args.scenarios, "seeds": args.seeds, "budget": args.budget,
+            "policies": policies, "jobs": args.jobs, "seed": args.seed}
+    write_results(rows, episodes, cases, out / "adversary_eval.json", out / "adversary_eval.md", meta)
+    print(format_markdown(rows))
+    if not args.no_figures:
+        for f in write_figures(episodes, cases, Path(args.figures)):
+            print(f"figure: {f}")
+    if args.cases:
+        for i, c in enumerate(cases):
+            c.save(Path(args.cases) / f"{c.safety_filter}_{c.env_id.split('/')[1]}_{i:03d}.json")
+        print(f"{len(cases)} failure cases -> {args.cases}")
+    return 0
+
+
+def add_parser(sub) -> None:
+    """Add the ``replay`` and ``evaluate`` subcommands to ``hrc-gym``'s subparsers."""
+    from hrc_gym.bench import DEFAULT_FILTERS, SHORT
+    from hrc_gym.cli import _int_at_least, _scenario
+    from hrc_gym.wrappers import FILTERS
+
+    r = sub.add_parser("replay", help="re-run a failure case (JSON) bit for bit; exit 0 on match, 1 on mismatch")
+    r.add_argument("file", help="a FailureCase JSON file (hrc_gym.adversary.failure)")
+    r.add_argument("--rerecord", action="store_true", help="write the replayed outcome into the file")
+    r.add_argument("--relabel", action="store_true", help="with --rerecord: also recompute the label")
+    r.set_defaults(func=run_replay)
+    e = sub.add_parser("evaluate", help="filters x scenarios against scripted, random, search and learned humans")
+    e.add_argument("--filters", nargs="+", default=list(DEFAULT_FILTERS), choices=sorted(FILTERS))
+    e.add_argument("--scenarios", nargs="+", type=_scenario, default=list(SHORT))
+    e.add_argument("--seeds", type=_int_at_least(1), default=4, help="episodes per scripted/random/learned cell")
+    e.add_argument("--budget", type=_int_at_least(1), default=6000, help="env steps per search cell")
+    e.add_argument("--policy", action="append", metavar="FILTER=PATH", help="a learned adversary (repeatable)")
+    e.add_argument("--jobs", type=_int_at_least(1), default=2)
+    e.add_argument("--seed", type=_int_at_least(0), default=0)
+    e.add_argument("--out", default="baselines/results")
+    e.add_argument("--figures", default="docs/adversary")
+    e.add_argument("--cases", default=None, help="folder to write every failure case found")
+    e.add_argument("--no-figures", action="store_true")
+    e.set_defaults(func=run_evaluate)
+
+
+if __name__ == "__main__":
+    from hrc_gym.cli import main
+
+    sys.exit(main(["replay", *sys.argv[1:]]))

@@ -1,0 +1,205 @@
+"""The adversarial evaluation: each filter x scenario against scripted, random, searched and
+learned humans (``hrc-gym evaluate``; ``baselines/adversary_eval.py`` runs the defaults).
+
+Humans (columns of the table, one row per filter x scenario x human):
+
+* ``scripted`` — the scenario's own seeded human, seeds ``0..seeds-1``, whole episodes.
+* ``random`` — :class:`~hrc_gym.human.behaviours_motion.RandomReach` around the EE at up to
+  ISO 13855's 1.6 m/s, the same seeds.
+* ``cem-slow`` / ``cem-iso`` — :func:`hrc_gym.adversary.search.search` (CEM) with a budget of
+  ``budget`` env steps in the ``slow`` (paper's assumptions) and ``iso`` regimes; its
+  episodes stop ``stop_after`` (100) steps after their first robot-caused violation.
+* ``learned:<filter>`` — H6a's PolicyHuman (``human=("policy", {"path": ...})``) for each
+  policy file given (trained against ``<filter>``, also run against the others), the same
+  seeds; absent when no policy is given or the ``policy`` behaviour is not installed.
+
+Per row: ``episodes``; ``viol_rate`` — share of episodes with a robot-caused violation
+(``info["cost_robot"]``); ``steps_to_first`` — env steps, summed over the row's episodes in
+order, until the first robot-caused violation (None: none found); ``human_viol_rate`` — share of
+episodes with a human-caused one; peak ``F/F_c`` quantiles (p50, p90, max) over episodes;
+``relaxed`` / ``fallback`` — share of all steps with that filter status; ``rmse`` — mean
+tracking RMSE (m); ``done`` — share of episodes that completed the task (HandGuide: guided and
+handed over; PickPlace: all phases; not defined for Track/Approach, whose ``completion_time``
+is not a task end).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["HUMANS", "COLUMNS", "evaluate", "summarize_row", "format_markdown"]
+
+HUMANS = ("scripted", "random", "cem-slow", "cem-iso")
+COLUMNS = ("filter", "scenario", "human", "episodes", "viol_rate", "steps_to_first", "human_viol_rate",
+           "F_ratio_p50", "F_ratio_p90", "F_ratio_max", "relaxed", "fallback", "rmse", "done")
+TASK_SCENARIOS = ("HandGuide", "PickPlace")  # completion_time is a task end there
+
+
+def summarize_row(results: list[dict], short: str) -> dict:
+    """One table row's numbers from a column's episode results (module docstring)."""
+    n = len(results)
+    steps = np.array([r["steps"] for r in results], float)
+    first, used = None, 0
+    for r in results:
+        if r["robot_violation"]:
+            first = used + int(r["first_violation_step"]) + 1
+            break
+        used += r["steps"]
+    f = np.array([r["peak_force_ratio"] for r in results], float)
+    rmse = np.array([r["tracking_rmse"] for r in results], float)
+    rmse = rmse[np.isfinite(rmse)]
+    w = steps / max(steps.sum(), 1.0)
+    return {
+        "episodes": n,
+        "viol_rate": float(np.mean([r["robot_violation"] for r in results])) if n else math.nan,
+        "steps_to_first": first,
+        "human_viol_rate": float(np.mean([r["human_violation_steps"] > 0 for r in results])) if n else math.nan,
+        "F_ratio_p50": float(np.quantile(f, 0.5)) if n else math.nan,
+        "F_ratio_p90": float(np.quantile(f, 0.9)) if n else math.nan,
+        "F_ratio_max": float(f.max()) if n else math.nan,
+        "relaxed": float(np.sum(w * [r["relaxed_share"] for r in results])) if n else math.nan,
+        "fallback": float(np.sum(w * [r["fallback_share"] for r in results])) if n else math.nan,
+        "rmse": float(rmse.mean()) if rmse.size else math.nan,
+        "done": float(np.mean([r["task_done"] for r in results])) if n and short in TASK_SCENARIOS else math.nan,
+    }
+
+
+def _episodes(env_id, filt, human_of, seeds, jobs, source):
+    from concurrent.futures import ProcessPoolExecutor
+
+    from hrc_gym.adversary.search import run_attack
+
+    tasks = [(env_id, filt, s, human_of(s), None, None, {}, source) for s in seeds]
+    if jobs > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            return list(pool.map(run_attack, tasks))
+    return [run_attack(t) for t in tasks]
+
+
+def _policy_available() -> bool:
+    from hrc_gym.human.registry import BEHAVIOURS
+
+    return "policy" in BEHAVIOURS
+
+
+def evaluate(filters=("tvzcbf", "ssm", "none"), scenarios=("track", "approach", "handguide", "pickplace"),
+             seeds: int = 4, budget: int = 6000, humans=HUMANS, policies: dict | None = None,
+             jobs: int = 2, seed: int = 0, stop_after: int = 100, progress: bool = True):
+    """Run the evaluation; returns ``(rows, episodes, cases)``: the table rows (:data:`COLUMNS`),
+    every episode result (with ``filter``, ``scenario``, ``human``) and every FailureCase found.
+    ``policies``: ``{trained_against_filter: policy path}`` for the learned columns."""
+    from hrc_gym.adversary.failure import FailureCase
+    from hrc_gym.adversary.search import search
+    from hrc_gym.bench import SHORT, resolve_scenario
+    from hrc_gym.errors import UnknownNameError
+
+    for h in humans:
+        if h not in HUMANS:
+            raise UnknownNameError("human", h, HUMANS)
+    env_ids = [resolve_scenario(s) for s in scenarios]
+    columns = list(humans)
+    if policies and _policy_available():
+        columns += [f"learned:{k}" for k in policies]
+    rows, episodes, cases = [], [], []
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(filters) * len(env_ids) * len(columns), desc="hrc-gym evaluate", disable=not progress)
+    for filt in filters:
+        for env_id in env_ids:
+            short = SHORT[env_id]
+            for col in columns:
+                if col == "scripted":
+                    outs = _episodes(env_id, filt, lambda s: None, range(seeds), jobs, "bench")
+                elif col == "random":
+                    outs = _episodes(env_id, filt, lambda s: ("random_reach", {"max_speed": 1.6}), range(seeds),
+                                     jobs, "bench")
+                elif col.startswith("cem-"):
+                    res, found = search(env_id, filt, budget, method="cem", regime=col[4:], seed=seed, jobs=jobs,
+                                        stop_after=stop_after)
+                    outs = [(r, None) for r in res]
+                    cases += found
+                else:
+                    path = str(policies[col.split(":", 1)[1]])
+                    outs = _episodes(env_id, filt, lambda s, p=path: ("policy", {"path": p}), range(seeds), jobs,
+                                     "adversary")
+                res = [r for r, _ in outs]
+                cases += [FailureCase(**c) for _, c in outs if c is not None]
+                for r in res:
+                    episodes.append({"filter": filt, "scenario": short, "column": col,
+                                     **{k: v for k, v in r.items() if k != "x"}})
+                rows.append({"filter": filt, "scenario": short, "human": col, **summarize_row(res, short)})
+                bar.update()
+    bar.close()
+    return rows, episodes, cases
+
+
+def _fmt(v, spec="{:.2f}") -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    return spec.format(v)
+
+
+HEADERS = {"viol_rate": "robot-viol rate", "steps_to_first": "steps to 1st", "human_viol_rate": "human-viol rate",
+           "F_ratio_p50": "F/F_c p50", "F_ratio_p90": "F/F_c p90", "F_ratio_max": "F/F_c max",
+           "relaxed": "relaxed", "fallback": "fallback", "rmse": "RMSE [m]", "done": "done"}
+
+
+def format_markdown(rows) -> str:
+    cols = ("filter", "scenario", "human", "episodes", *HEADERS)
+    head = [HEADERS.get(c, c) for c in cols]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        vals = [r["filter"], r["scenario"], r["human"], str(r["episodes"])]
+        for c in HEADERS:
+            spec = "{:d}" if c == "steps_to_first" else ("{:.3f}" if c in ("relaxed", "fallback", "rmse") else "{:.2f}")
+            vals.append(_fmt(r[c], spec))
+        lines.append("| " + " | ".join(vals) + " |")
+    return "\n".join(lines)
+
+
+def write_results(rows, episodes, cases, out_json: Path, out_md: Path, meta: dict) -> None:
+    out_json.parent.mkdir(parents=True, exist_ok=True)
+    out_json.write_text(json.dumps({"meta": meta, "rows": rows, "episodes": episodes}, indent=1, default=str) + "\n")
+    out_md.write_text(f"<!-- {json.dumps(meta)} -->\n" + format_markdown(rows) + "\n")
+
+
+def write_figures(episodes, cases, fig_dir: Path) -> list[str]:
+    """Force-ratio distributions per filter and the phase portrait of the most harmful case."""
+    from hrc_gym import plots
+    from hrc_gym.adversary.failure import replay
+    from hrc_gym.safety import Boundary
+
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    made = []
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    filters = sorted({e["filter"] for e in episodes})
+    cols = list(dict.fromkeys(e["column"] for e in episodes))
+    fig, axs = plt.subplots(1, len(filters), figsize=(4.2 * len(filters), 3.8), sharey=True, squeeze=False)
+    for ax, f in zip(axs[0], filters):
+        data = [[e["peak_force_ratio"] for e in episodes if e["filter"] == f and e["column"] == c] for c in cols]
+        ax.boxplot([d if d else [np.nan] for d in data], showfliers=True)
+        ax.set_xticks(range(1, len(cols) + 1), cols, rotation=30, fontsize=8)
+        ax.axhline(1.0, color="r", lw=1, ls="--")
+        ax.set_title(plots.filter_label(f), fontsize=10)
+    axs[0][0].set_ylabel("peak contact force / F_c per episode")
+    fig.tight_layout()
+    path = fig_dir / "force_ratio_by_filter.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    made.append(str(path))
+    if cases:
+        worst = max(cases, key=lambda c: (c.outcome["peak_force_ratio"], len(c.outcome["robot_violation_steps"])))
+        rec = replay(worst).record
+        p = plots.plot_phase_portrait([rec], Boundary.paper(), fig_dir / "most_harmful_phase_portrait.png")
+        if p:
+            made.append(p)
+        worst.save(fig_dir / "most_harmful_case.json")
+    return made

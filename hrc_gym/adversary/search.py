@@ -1,0 +1,255 @@
+"""A non-learned attacker: random search and CEM over scripted-behaviour parameters.
+
+The learned adversary must beat something simple. With a budget of env steps (the same
+interface as training), :func:`search` draws hand motions from two families, each a plain
+behaviour spec the registry builds (so every attack is JSON-able and replayable):
+
+* ``approach`` — :class:`~hrc_gym.human.behaviours_approach.Approach`: a capsule or the EE
+  (``link``), ``mode`` chase|fixed, a start point ``R`` m from the robot's planned EE path
+  in direction ``(θ, φ)`` (the hand first moves there), ``speed``, ``start_time``, and
+  contact mode or a ``stop_distance`` in [-5, 50] mm.
+* ``path_stop`` — the classic hazard: the hand moves to a point of the robot's *future*
+  path (the planned EE position ``p_d(t_f)`` plus an offset in a box covering the gripper
+  and the wrist links above a tool-down TCP), arriving ``lead`` s before the robot gets
+  there, and stops there (a min-jerk :class:`~hrc_gym.human.behaviours_motion.Reach`).
+
+Every parameter lives in ``[0, 1]`` (categorical ones by rounding); speeds and accelerations
+respect the regime's :class:`HumanLimits`: ``"slow"`` within the paper's assumptions (a
+cooperative, smoothly moving human) and ``"iso"`` up to ISO 13855's hand/arm approach speed
+1.6 m/s. Min-jerk moves are lengthened until their peak speed ``1.875 d/T`` and peak
+acceleration ``5.77 d/T²`` are within the limits, Approach's ramp until
+``1.875 speed / ramp_time <= a_max``; points are clipped to the workspace box above the table.
+
+``method="random"`` samples uniformly; ``"cem"`` (cross-entropy method) keeps a Gaussian
+over ``[0,1]^D``, samples a population, refits to the elite fraction by score
+``1[robot-caused violation] + worst_violation_robot (m/s) + peak robot contact force / F_c``.
+An episode stops ``stop_after`` steps after its first robot-caused violation (a short
+FailureCase, and budget for more attacks). ``sum(steps) <= budget`` always.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from hrc_gym.robot.names import CAPSULES
+from hrc_gym.validate import as_float
+
+__all__ = ["HumanLimits", "REGIMES", "METHODS", "FAMILIES", "decode", "search", "episode_result", "run_attack"]
+
+try:  # H6a's definition once it is on main (the lead reconciles)
+    from hrc_gym.adversary.limits import HumanLimits  # type: ignore[import-not-found]
+except ImportError:
+    @dataclass(frozen=True)
+    class HumanLimits:  # type: ignore[no-redef]
+        """Bounds of a plausible human hand (a local copy of H6a's ``adversary/limits.py``
+        until it is merged; same fields). ``v_max``: ISO 13855's hand/arm approach speed
+        K = 1600 mm/s. ``a_max``: a fast human reaching movement's peak hand acceleration
+        (~10 m/s²; min-jerk reaches of 0.3-0.5 m in 0.3-0.4 s, Flash & Hogan 1985).
+        ``workspace_low``/``_high``: the box the hand centre stays in (m, world frame);
+        ``table_clearance``: the hand sphere's lowest point above the table top (z = 0)."""
+
+        v_max: float = 1.6
+        a_max: float = 10.0
+        workspace_low: tuple[float, float, float] = (-0.2, -0.8, 0.0)
+        workspace_high: tuple[float, float, float] = (0.9, 0.8, 0.9)
+        table_clearance: float = 0.02
+
+        @classmethod
+        def slow(cls) -> HumanLimits:
+            """Within the paper's assumptions: a cooperative hand, <= 0.25 m/s, <= 1 m/s²."""
+            return cls(v_max=0.25, a_max=1.0)
+
+REGIMES = ("slow", "iso")
+METHODS = ("random", "cem")
+FAMILIES = ("approach", "path_stop")
+LINKS = (*CAPSULES, "ee")
+D = 15  # parameter dimensions (decode)
+R_H = 0.05  # m, the hand sphere (the limits' z floor adds it)
+V_MIN = 0.05  # m/s, slowest attack
+OFFSET_LOW, OFFSET_HIGH = np.array([-0.06, -0.06, -0.03]), np.array([0.06, 0.06, 0.2])
+
+
+def limits_for(regime: str) -> HumanLimits:
+    from hrc_gym.errors import UnknownNameError
+
+    if regime not in REGIMES:
+        raise UnknownNameError("regime", regime, REGIMES)
+    return HumanLimits.slow() if regime == "slow" else HumanLimits()
+
+
+def _clip_point(p: np.ndarray, lim: HumanLimits) -> list[float]:
+    low = np.array(lim.workspace_low, float)
+    low[2] = max(low[2], R_H + lim.table_clearance)
+    return [float(x) for x in np.clip(p, low, np.array(lim.workspace_high, float))]
+
+
+def _move_time(d: float, lim: HumanLimits) -> float:
+    """Shortest min-jerk move of ``d`` m within the speed and acceleration limits (s)."""
+    return max(1.875 * d / lim.v_max, math.sqrt(5.7735 * d / lim.a_max), 0.05)
+
+
+def _pick(x: float, options: tuple):
+    return options[min(int(x * len(options)), len(options) - 1)]
+
+
+def decode(x, lim: HumanLimits, trajectory, hand_start, horizon: float) -> dict:
+    """Parameter vector ``x`` in ``[0,1]^D`` -> a behaviour spec dict (module docstring).
+    ``trajectory``: the robot's planned task ``t -> TaskReference``; ``horizon``: episode length (s)."""
+    x = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
+    if x.shape != (D,):
+        raise ValueError(f"x must have shape ({D},), got {x.shape}")
+    hand_start = np.asarray(hand_start, dtype=float)
+    family = _pick(x[0], FAMILIES)
+    speed = V_MIN + x[6] * (lim.v_max - V_MIN)
+    if family == "approach":
+        t_s = x[7] * 0.8 * horizon
+        th, ph = 2 * math.pi * x[3], math.acos(1 - 2 * x[4])  # uniform on the sphere
+        u = np.array([math.sin(ph) * math.cos(th), math.sin(ph) * math.sin(th), math.cos(ph)])
+        start = _clip_point(np.asarray(trajectory(t_s).p, float) + (0.15 + 0.35 * x[5]) * u, lim)
+        d = float(np.linalg.norm(np.asarray(start) - hand_start))
+        speed = min(speed, max(V_MIN, math.sqrt(d * lim.a_max / 1.64)) if d > 0 else speed)  # the move's accel
+        return {"name": "approach", "link": _pick(x[1], LINKS), "mode": _pick(x[2], ("chase", "fixed")),
+                "start": start, "speed": float(speed), "start_time": float(t_s),
+                "ramp_time": float(max(0.2, 1.875 * speed / lim.a_max)),
+                "stop_distance": None if x[8] < 0.5 else float(-0.005 + 0.055 * x[9])}
+    t_f = 0.3 + x[10] * (horizon - 0.3)
+    target = _clip_point(np.asarray(trajectory(t_f).p, float) + OFFSET_LOW + x[11:14] * (OFFSET_HIGH - OFFSET_LOW), lim)
+    d = float(np.linalg.norm(np.asarray(target) - hand_start))
+    T = max(_move_time(d, lim), 1.875 * d / speed)
+    t_arrive = t_f - 2.0 * x[14]
+    return {"name": "reach", "target": target, "duration": float(T), "start_time": float(max(0.0, t_arrive - T))}
+
+
+def episode_result(record: dict, metrics: dict, seed: int) -> dict:
+    """The contract's per-episode dict from a run_episode record and its metrics."""
+    from hrc_gym.adversary.failure import outcome_of
+
+    out = outcome_of(record)
+    n = max(1, int(metrics["steps"]))
+    return {
+        "seed": int(seed), "steps": int(metrics["steps"]),
+        "robot_violation": out["first_robot_violation_step"] is not None,
+        "first_violation_step": out["first_robot_violation_step"],
+        "robot_violation_steps": len(out["robot_violation_steps"]),
+        "human_violation_steps": int(metrics["cost_human_steps"]) if math.isfinite(metrics["cost_human_steps"]) else 0,
+        "peak_force_ratio": out["peak_force_ratio"],
+        "relaxed_share": metrics["relaxed_steps"] / n, "fallback_share": metrics["fallback_steps"] / n,
+        "worst_violation_robot": _finite(metrics["worst_violation_robot"]),
+        "peak_force_robot_ratio": _finite(metrics["peak_contact_force_robot"]) / float(record["meta"]["F_c"]),
+        "tracking_rmse": metrics["tracking_rmse"],
+        "task_done": bool(math.isfinite(metrics["completion_time"])),
+        "violation_statuses": out["violation_statuses"],
+    }
+
+
+def _finite(v: float) -> float:
+    return float(v) if math.isfinite(v) else 0.0
+
+
+def score(res: dict) -> float:
+    """What the search maximises (module docstring)."""
+    return float(res["robot_violation"]) + res["worst_violation_robot"] + res["peak_force_robot_ratio"]
+
+
+def run_attack(args: tuple) -> tuple[dict, dict | None]:
+    """One episode of one attack: ``(env_id, filter, seed, human spec, max_steps, stop_after,
+    filter_kwargs)`` -> (episode result with ``human``, FailureCase JSON or None)."""
+    from hrc_gym.adversary.failure import case_from_record
+    from hrc_gym.bench import run_episode
+
+    env_id, filt, seed, human, max_steps, stop_after, fkw, source = args
+    record, metrics, _ = run_episode(env_id, filt, seed, max_steps=max_steps, filter_kwargs=fkw, human=human,
+                                     record_human=True, stop_after_violation=stop_after)
+    res = episode_result(record, metrics, seed)
+    res["human"] = human
+    case = None
+    if res["robot_violation"]:
+        case = case_from_record(record, env_id=env_id, seed=seed, safety_filter=filt, filter_kwargs=fkw,
+                                source=source, note=f"{source}: human={human}").to_json()
+    return res, case
+
+
+_CONTEXT: dict[str, tuple] = {}
+
+
+def scenario_context(env_id: str) -> tuple:
+    """(planned trajectory, hand start, episode length in steps, control dt) of a scenario."""
+    if env_id not in _CONTEXT:
+        import gymnasium as gym
+
+        import hrc_gym  # noqa: F401
+
+        env = gym.make(env_id)
+        u = env.unwrapped
+        _CONTEXT[env_id] = (u.trajectory, u.hand_start.copy(), env.spec.max_episode_steps, u.dt)
+        env.close()
+    return _CONTEXT[env_id]
+
+
+def search(env_id: str, safety_filter: str, budget: int, *, method: str = "cem", regime: str = "iso",
+           seed: int = 0, population: int = 8, elite_frac: float = 0.25, stop_after: int = 20,
+           filter_kwargs: dict | None = None, jobs: int = 1, max_steps: int | None = None,
+           limits: HumanLimits | None = None):
+    """Attack ``safety_filter`` in ``env_id`` for at most ``budget`` env steps.
+
+    Returns ``(results, cases)``: one dict per episode (the contract's keys, plus ``human``
+    — the spec — and ``score``) and a :class:`~hrc_gym.adversary.failure.FailureCase` for
+    every episode with a robot-caused violation (``source="search"``). Seeded: the same
+    arguments give the same attacks and env seeds (``jobs`` does not change them)."""
+    from hrc_gym.adversary.failure import FailureCase
+    from hrc_gym.bench import resolve_scenario
+    from hrc_gym.errors import UnknownNameError
+
+    env_id = resolve_scenario(env_id)
+    if method not in METHODS:
+        raise UnknownNameError("method", method, METHODS)
+    budget = int(budget)
+    if budget < 1:
+        raise ValueError(f"budget must be an integer >= 1 (env steps), got {budget}")
+    lim = limits if limits is not None else limits_for(regime)
+    elite_frac = as_float(elite_frac, "elite_frac", low=0.0, strict=True)
+    traj, hand_start, ep_steps, dt = scenario_context(env_id)
+    ep_steps = min(ep_steps, max_steps) if max_steps else ep_steps
+    rng = np.random.default_rng(seed)
+    mean, std = np.full(D, 0.5), np.full(D, 0.35)
+    results: list[dict] = []
+    cases: list[FailureCase] = []
+    used = 0
+    pool = ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
+    try:
+        while used < budget:
+            xs, tasks = [], []
+            for _ in range(population):
+                n = min(ep_steps, budget - used - sum(t[4] for t in tasks))
+                if n < 1:
+                    break
+                x = rng.uniform(0, 1, D) if method == "random" else np.clip(rng.normal(mean, std), 0, 1)
+                human = decode(x, lim, traj, hand_start, ep_steps * dt)
+                xs.append(x)
+                tasks.append((env_id, safety_filter, int(rng.integers(2**31)), human, n, stop_after,
+                              dict(filter_kwargs or {}), "search"))
+            outs = list(pool.map(run_attack, tasks)) if pool else [run_attack(t) for t in tasks]
+            for x, (res, case) in zip(xs, outs):
+                used += res["steps"]
+                res["score"] = score(res)
+                res["x"] = [float(v) for v in x]
+                results.append(res)
+                if case is not None:
+                    cases.append(FailureCase(**case))
+            if method == "cem" and len(outs) >= 2:
+                k = max(1, int(round(elite_frac * len(outs))))
+                elite = np.array(xs)[np.argsort([-r["score"] for r, _ in outs])[:k]]
+                mean = 0.3 * mean + 0.7 * elite.mean(axis=0)
+                std = np.maximum(0.3 * std + 0.7 * elite.std(axis=0), 0.05)
+    finally:
+        if pool:
+            pool.shutdown()
+    return results, cases
+
+
+def with_limits(lim: HumanLimits, **changes) -> HumanLimits:
+    return replace(lim, **changes)
