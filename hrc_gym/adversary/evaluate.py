@@ -68,16 +68,11 @@ def summarize_row(results: list[dict], short: str) -> dict:
     }
 
 
-def _episodes(env_id, filt, human_of, seeds, jobs, source):
-    from concurrent.futures import ProcessPoolExecutor
-
+def _episodes(env_id, filt, human_of, seeds, pool, source):
     from hrc_gym.adversary.search import run_attack
 
     tasks = [(env_id, filt, s, human_of(s), None, None, {}, source) for s in seeds]
-    if jobs > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            return list(pool.map(run_attack, tasks))
-    return [run_attack(t) for t in tasks]
+    return list(pool.map(run_attack, tasks)) if pool else [run_attack(t) for t in tasks]
 
 
 def _policy_available() -> bool:
@@ -92,9 +87,7 @@ def evaluate(filters=("tvzcbf", "ssm", "none"), scenarios=("track", "approach", 
     """Run the evaluation; returns ``(rows, episodes, cases)``: the table rows (:data:`COLUMNS`),
     every episode result (with ``filter``, ``scenario``, ``human``) and every FailureCase found.
     ``policies``: ``{trained_against_filter: policy path}`` for the learned columns."""
-    from hrc_gym.adversary.failure import FailureCase
-    from hrc_gym.adversary.search import search
-    from hrc_gym.bench import SHORT, resolve_scenario
+    from hrc_gym.bench import resolve_scenario
     from hrc_gym.errors import UnknownNameError
 
     for h in humans:
@@ -104,27 +97,44 @@ def evaluate(filters=("tvzcbf", "ssm", "none"), scenarios=("track", "approach", 
     columns = list(humans)
     if policies and _policy_available():
         columns += [f"learned:{k}" for k in policies]
-    rows, episodes, cases = [], [], []
     from tqdm import tqdm
 
+    from concurrent.futures import ProcessPoolExecutor
+
     bar = tqdm(total=len(filters) * len(env_ids) * len(columns), desc="hrc-gym evaluate", disable=not progress)
+    pool = ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
+    try:
+        rows, episodes, cases = _run(filters, env_ids, columns, seeds, budget, policies, pool, seed, stop_after, bar)
+    finally:
+        if pool:
+            pool.shutdown()
+    bar.close()
+    return rows, episodes, cases
+
+
+def _run(filters, env_ids, columns, seeds, budget, policies, pool, seed, stop_after, bar):
+    from hrc_gym.adversary.failure import FailureCase
+    from hrc_gym.adversary.search import search
+    from hrc_gym.bench import SHORT
+
+    rows, episodes, cases = [], [], []
     for filt in filters:
         for env_id in env_ids:
             short = SHORT[env_id]
             for col in columns:
                 if col == "scripted":
-                    outs = _episodes(env_id, filt, lambda s: None, range(seeds), jobs, "bench")
+                    outs = _episodes(env_id, filt, lambda s: None, range(seeds), pool, "bench")
                 elif col == "random":
                     outs = _episodes(env_id, filt, lambda s: ("random_reach", {"max_speed": 1.6}), range(seeds),
-                                     jobs, "bench")
+                                     pool, "bench")
                 elif col.startswith("cem-"):
-                    res, found = search(env_id, filt, budget, method="cem", regime=col[4:], seed=seed, jobs=jobs,
+                    res, found = search(env_id, filt, budget, method="cem", regime=col[4:], seed=seed, pool=pool,
                                         stop_after=stop_after)
                     outs = [(r, None) for r in res]
                     cases += found
                 else:
                     path = str(policies[col.split(":", 1)[1]])
-                    outs = _episodes(env_id, filt, lambda s, p=path: ("policy", {"path": p}), range(seeds), jobs,
+                    outs = _episodes(env_id, filt, lambda s, p=path: ("policy", {"path": p}), range(seeds), pool,
                                      "adversary")
                 res = [r for r, _ in outs]
                 cases += [FailureCase(**c) for _, c in outs if c is not None]
@@ -133,7 +143,6 @@ def evaluate(filters=("tvzcbf", "ssm", "none"), scenarios=("track", "approach", 
                                      **{k: v for k, v in r.items() if k != "x"}})
                 rows.append({"filter": filt, "scenario": short, "human": col, **summarize_row(res, short)})
                 bar.update()
-    bar.close()
     return rows, episodes, cases
 
 

@@ -193,13 +193,14 @@ def scenario_context(env_id: str) -> tuple:
 def search(env_id: str, safety_filter: str, budget: int, *, method: str = "cem", regime: str = "iso",
            seed: int = 0, population: int = 8, elite_frac: float = 0.25, stop_after: int = 20,
            filter_kwargs: dict | None = None, jobs: int = 1, max_steps: int | None = None,
-           limits: HumanLimits | None = None):
+           limits: HumanLimits | None = None, pool=None):
     """Attack ``safety_filter`` in ``env_id`` for at most ``budget`` env steps.
 
     Returns ``(results, cases)``: one dict per episode (the contract's keys, plus ``human``
     — the spec — and ``score``) and a :class:`~hrc_gym.adversary.failure.FailureCase` for
     every episode with a robot-caused violation (``source="search"``). Seeded: the same
-    arguments give the same attacks and env seeds (``jobs`` does not change them)."""
+    arguments give the same attacks and env seeds (``jobs`` does not change them). ``pool``: an
+    executor to run the episodes in (else ``jobs`` worker processes, or none for ``jobs=1``)."""
     from hrc_gym.adversary.failure import FailureCase
     from hrc_gym.bench import resolve_scenario
     from hrc_gym.errors import UnknownNameError
@@ -219,7 +220,8 @@ def search(env_id: str, safety_filter: str, budget: int, *, method: str = "cem",
     results: list[dict] = []
     cases: list[FailureCase] = []
     used = 0
-    pool = ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
+    own = pool is None and jobs > 1
+    pool = ProcessPoolExecutor(max_workers=jobs) if own else pool
     try:
         while used < budget:
             xs, tasks = [], []
@@ -246,7 +248,7 @@ def search(env_id: str, safety_filter: str, budget: int, *, method: str = "cem",
                 mean = 0.3 * mean + 0.7 * elite.mean(axis=0)
                 std = np.maximum(0.3 * std + 0.7 * elite.std(axis=0), 0.05)
     finally:
-        if pool:
+        if own:
             pool.shutdown()
     return results, cases
 

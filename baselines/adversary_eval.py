@@ -1,0 +1,30 @@
+"""The adversarial evaluation on its defaults: 3 filters x 4 scenarios x {scripted, random,
+CEM slow, CEM iso, learned (every committed policy, hrc_gym/adversary/policies/*<filter>*.zip)}.
+
+    python baselines/adversary_eval.py            # ~10-15 min on 2 cores (jobs=2)
+
+Writes baselines/results/adversary_eval.{json,md}, docs/adversary/*.png and the failure cases
+found to baselines/results/adversary_cases/. Same as ``hrc-gym evaluate --policy F=PATH ...``.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from hrc_gym.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+POLICIES = ROOT / "hrc_gym" / "adversary" / "policies"
+
+if __name__ == "__main__":
+    args = ["evaluate", "--out", str(ROOT / "baselines" / "results"), "--figures", str(ROOT / "docs" / "adversary"),
+            "--cases", str(ROOT / "baselines" / "results" / "adversary_cases")]
+    for f in ("tvzcbf", "ssm", "none"):
+        found = sorted(POLICIES.glob(f"*{f}*.zip")) if POLICIES.is_dir() else []
+        if found:
+            args += ["--policy", f"{f}={found[0]}"]
+    t = time.time()
+    rc = main(args + sys.argv[1:])
+    print(f"wall time {time.time() - t:.0f} s")
+    sys.exit(rc)

@@ -1,0 +1,32 @@
+"""A tiny evaluation produces the table's columns and its files."""
+
+import json
+import math
+
+from hrc_gym.adversary.evaluate import COLUMNS, evaluate, format_markdown, summarize_row, write_results
+
+
+def test_tiny_run_has_the_columns(tmp_path):
+    rows, episodes, cases = evaluate(filters=("none",), scenarios=("approach",), seeds=1, budget=200,
+                                     humans=("scripted", "cem-iso"), jobs=1, progress=False, stop_after=5)
+    assert [r["human"] for r in rows] == ["scripted", "cem-iso"]
+    for r in rows:
+        assert set(COLUMNS) <= set(r)
+        assert 0.0 <= r["viol_rate"] <= 1.0
+    assert sum(e["steps"] for e in episodes if e["column"] == "cem-iso") <= 200
+    write_results(rows, episodes, cases, tmp_path / "e.json", tmp_path / "e.md", {"tiny": True})
+    assert json.loads((tmp_path / "e.json").read_text())["rows"][0]["filter"] == "none"
+    md = (tmp_path / "e.md").read_text()
+    assert "robot-viol rate" in md and "| none | Approach | scripted |" in md
+
+
+def test_summarize_row_counts_steps_to_first():
+    base = dict(human_violation_steps=0, peak_force_ratio=0.5, relaxed_share=0.5, fallback_share=0.0,
+                tracking_rmse=0.01, task_done=True)
+    res = [dict(base, steps=100, robot_violation=False, first_violation_step=None),
+           dict(base, steps=50, robot_violation=True, first_violation_step=9, peak_force_ratio=2.0, relaxed_share=0.0)]
+    r = summarize_row(res, "HandGuide")
+    assert r["steps_to_first"] == 110 and r["viol_rate"] == 0.5 and r["F_ratio_max"] == 2.0
+    assert math.isclose(r["relaxed"], 100 / 150 * 0.5) and r["done"] == 1.0
+    assert math.isnan(summarize_row(res, "Approach")["done"])
+    assert "| 110 |" in format_markdown([{"filter": "x", "scenario": "y", "human": "z", **r}])

@@ -1,0 +1,105 @@
+"""FailureCase: JSON v1 round trip, validation with clear errors, bit-for-bit replay, CLI exit codes."""
+
+import json
+from dataclasses import replace
+
+import pytest
+
+from hrc_gym.adversary.failure import FailureCase, case_from_record, label_for, load, outcome_of, replay
+from hrc_gym.bench import run_episode
+from hrc_gym.cli import main
+
+
+@pytest.fixture(scope="module")
+def case():
+    """Method I in Approach-v0, the scenario's human: the sweep's first robot-caused violation."""
+    rec, _, _ = run_episode("hrc_gym/Approach-v0", "none", 0, max_steps=600, record_human=True, stop_after_violation=5)
+    c = case_from_record(rec, env_id="hrc_gym/Approach-v0", seed=0, safety_filter="none", source="bench")
+    assert c.outcome["first_robot_violation_step"] is not None and c.label == "baseline"
+    assert c.steps == c.outcome["first_robot_violation_step"] + 6
+    return c
+
+
+def test_round_trip_and_replay_matches(case, tmp_path):
+    path = case.save(tmp_path / "c.json")
+    back = load(path)
+    assert back == case and back.to_json() == json.loads(path.read_text())
+    res = replay(back)
+    assert res.match and not res.mismatches and res.outcome == case.outcome
+
+
+def test_replay_detects_a_changed_outcome(case):
+    bad = replace(case, outcome={**case.outcome, "peak_force_ratio": case.outcome["peak_force_ratio"] + 1e-12})
+    res = replay(bad)
+    assert not res.match and any("peak_force_ratio" in m for m in res.mismatches)
+
+
+@pytest.mark.parametrize("edit, msg", [
+    (lambda d: d.pop("hand"), "missing field"),
+    (lambda d: d.update(extra=1), "unknown field"),
+    (lambda d: d.update(version=2), "version must be 1"),
+    (lambda d: d.update(env_id="hrc_gym/Nope-v0"), "not a scenario; valid"),
+    (lambda d: d.update(safety_filter="cbf"), "safety_filter 'cbf' unknown; valid"),
+    (lambda d: d.update(seed=-1), "seed must be an integer"),
+    (lambda d: d.update(max_steps=3), "one command per step"),
+    (lambda d: d.update(label="bug"), "label 'bug' unknown; valid: fault, limit, baseline"),
+    (lambda d: d.update(source="x"), "source 'x' unknown"),
+    (lambda d: d["env_kwargs"].update(human="still"), "must not set 'human'"),
+    (lambda d: d["outcome"].pop("statuses"), "outcome must have exactly"),
+    (lambda d: d["outcome"].update(first_robot_violation_step=0), "first of robot_violation_steps"),
+    (lambda d: d["hand"]["p"].pop(), "different lengths"),
+])
+def test_bad_files_give_clear_errors(case, tmp_path, edit, msg):
+    d = json.loads(json.dumps(case.to_json()))
+    edit(d)
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(d))
+    with pytest.raises(ValueError, match=msg) as info:
+        load(path)
+    assert str(path) in str(info.value)
+
+
+def test_unreadable_and_non_json(tmp_path):
+    with pytest.raises(ValueError, match="cannot read failure case"):
+        load(tmp_path / "missing.json")
+    (tmp_path / "x.json").write_text("{not json")
+    with pytest.raises(ValueError, match="not JSON"):
+        load(tmp_path / "x.json")
+
+
+def test_cli_exit_codes(case, tmp_path, capsys):
+    good = case.save(tmp_path / "good.json")
+    assert main(["replay", str(good)]) == 0
+    out = capsys.readouterr().out
+    assert "match: yes" in out and f"first robot-caused violation: step {case.outcome['first_robot_violation_step']}" in out
+    bad = replace(case, outcome={**case.outcome, "robot_violation_steps": case.outcome["robot_violation_steps"][:1]})
+    bad.save(tmp_path / "bad.json")
+    assert main(["replay", str(tmp_path / "bad.json")]) == 1
+    assert "match: no" in capsys.readouterr().out
+    assert main(["replay", "--rerecord", str(tmp_path / "bad.json")]) == 0  # writes the replayed outcome
+    assert load(tmp_path / "bad.json").outcome == case.outcome
+    with pytest.raises(SystemExit) as ex:
+        main(["replay", str(tmp_path / "missing.json")])
+    assert ex.value.code == 2 and "cannot read failure case" in capsys.readouterr().err
+
+
+def test_labels():
+    o = {"first_robot_violation_step": 12, "violation_statuses": {"optimal": 3}}
+    assert label_for("none", o) == label_for("ssm", o) == "baseline"
+    steps = {"filter_status": __import__("numpy").array(["optimal"] * 5 + ["relaxed"] + ["optimal"] * 10)}
+    assert label_for("tvzcbf", o, {"steps": steps}) == "limit"  # relaxed 6 steps before the violation
+    steps["filter_status"][5] = "optimal"
+    assert label_for("tvzcbf", o, {"steps": steps}) == "fault"
+
+
+def test_outcome_of_counts_statuses():
+    import numpy as np
+
+    rec = {"meta": {"F_c": 140.0}, "steps": {"reward": np.zeros(4), "cost_robot": np.array([0, 1, 0, 1.0]),
+                                             "contact_force": np.array([0, 70.0, 280.0, 0]),
+                                             "filter_status": np.array(["optimal", "relaxed", "optimal", "fallback"])}}
+    o = outcome_of(rec)
+    assert o == {"first_robot_violation_step": 1, "robot_violation_steps": [1, 3], "peak_force_ratio": 2.0,
+                 "statuses": {"fallback": 1, "optimal": 2, "relaxed": 1},
+                 "violation_statuses": {"fallback": 1, "relaxed": 1}}
+    assert isinstance(FailureCase, type)
