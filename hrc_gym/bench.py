@@ -115,29 +115,22 @@ def run_episode(
 
 
 def _job(args):
-    env_id, filter_name, seed, max_steps, failures = args
-    record, metrics, _ = run_episode(env_id, filter_name, seed, max_steps, record_human=failures is not None)
-    hand = record.pop("hand", None)
-    if hand is not None and metrics["cost_robot_steps"] > 0:
-        from hrc_gym.adversary.failure import case_from_record
-
-        case = case_from_record({**record, "hand": hand}, env_id=env_id, seed=seed, safety_filter=filter_name,
-                                source="bench", note="hrc-gym bench: the scenario's human")
-        case.save(Path(failures) / f"{SHORT[env_id]}_{filter_name}_seed{seed}.json")
+    env_id, filter_name, seed, max_steps, record_human = args
+    record, metrics, _ = run_episode(env_id, filter_name, seed, max_steps, record_human=record_human)
     return record, metrics
 
 
 def run_bench(scenarios, filters, seeds, jobs: int = 1, max_steps: int | None = None, progress: bool = True,
-              failures: str | Path | None = None):
+              record_human: bool = False):
     """Run every (scenario, filter, seed); returns the list of ``(record, metrics)``.
-    ``failures``: a folder; every episode with a robot-caused violation is written there as a
-    :class:`~hrc_gym.adversary.failure.FailureCase` (``<Scenario>_<filter>_seed<N>.json``)."""
+    ``record_human``: each record keeps the human's hand log in ``record["hand"]`` (what
+    ``hrc-gym bench --failures`` writes as :class:`~hrc_gym.adversary.failure.FailureCase`)."""
     for f in filters:
         if f not in FILTERS:
             from hrc_gym.errors import UnknownNameError
 
             raise UnknownNameError("safety filter", f, FILTERS)
-    tasks = [(resolve_scenario(s), f, int(seed), max_steps, None if failures is None else str(failures))
+    tasks = [(resolve_scenario(s), f, int(seed), max_steps, record_human)
              for s in scenarios for f in filters for seed in seeds]
     from tqdm import tqdm
 

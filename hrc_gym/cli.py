@@ -113,7 +113,9 @@ def _bench(args: argparse.Namespace) -> int:
     if args.failures:
         _writable_dir(Path(args.failures), "--failures")
     results = bench.run_bench(args.scenarios, args.filters, range(args.seeds), jobs=args.jobs, max_steps=args.max_steps,
-                              failures=args.failures)
+                              record_human=bool(args.failures))
+    if args.failures:
+        _write_failures(results, Path(args.failures))
     paths = bench.write_outputs(results, out)
     print(bench.format_table(bench.summary_rows(results)))
     figs = [] if args.no_figures else bench.write_figures(results, out)
@@ -121,6 +123,22 @@ def _bench(args: argparse.Namespace) -> int:
     for f in figs:
         print(f"figure: {f}")
     return 0
+
+
+def _write_failures(results, folder: Path) -> None:
+    """A FailureCase per episode with a robot-caused violation (``bench --failures DIR``)."""
+    from hrc_gym.adversary.failure import case_from_record
+    from hrc_gym.bench import SHORT
+
+    n = 0
+    for rec, m in results:
+        hand, meta = rec.pop("hand"), rec["meta"]
+        if m["cost_robot_steps"] > 0:
+            case = case_from_record({**rec, "hand": hand}, env_id=meta["scenario"], seed=meta["seed"],
+                                    safety_filter=meta["filter"], source="bench", note="hrc-gym bench: the scenario's human")
+            case.save(folder / f"{SHORT[meta['scenario']]}_{meta['filter']}_seed{meta['seed']}.json")
+            n += 1
+    print(f"{n} failure case(s) with a robot-caused violation -> {folder}")
 
 
 def _render(args: argparse.Namespace) -> int:

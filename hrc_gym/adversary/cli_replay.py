@@ -9,7 +9,6 @@ how the committed regression cases are refreshed after a filter changes.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 __all__ = ["add_parser", "run_replay", "run_evaluate", "describe"]
@@ -53,12 +52,13 @@ def run_replay(args: argparse.Namespace) -> int:
 def run_evaluate(args: argparse.Namespace) -> int:
     from hrc_gym.adversary.evaluate import evaluate, format_markdown, write_figures, write_results
 
-    policies = dict(p.split("=", 1) for p in args.policy or [])
+    pairs = [p.split("=", 1) for p in args.policy or []]
+    if any(len(p) != 2 or p[0] not in args.filters and p[0] not in ("tvzcbf", "ssm", "none") for p in pairs):
+        raise ValueError(f"argument --policy: expected FILTER=PATH with FILTER one of tvzcbf, ssm, none; got {args.policy}")
+    policies = dict(pairs)
     for k, path in policies.items():
         if not Path(path).is_file():
-            from hrc_gym.cli import UsageError
-
-            raise UsageError(f"argument --policy: {path!r} (for filter {k}) is not a file")
+            raise ValueError(f"argument --policy: {path!r} (for filter {k}) is not a file")
     rows, episodes, cases = evaluate(args.filters, args.scenarios, seeds=args.seeds, budget=args.budget,
                                      policies=policies, jobs=args.jobs, seed=args.seed)
     out = Path(args.out)
@@ -78,9 +78,27 @@ def run_evaluate(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     """Add the ``replay`` and ``evaluate`` subcommands to ``hrc-gym``'s subparsers."""
-    from hrc_gym.bench import DEFAULT_FILTERS, SHORT
-    from hrc_gym.cli import _int_at_least, _scenario
+    from hrc_gym.bench import DEFAULT_FILTERS, SHORT, resolve_scenario
+    from hrc_gym.errors import UnknownNameError
     from hrc_gym.wrappers import FILTERS
+
+    def _int_at_least(low: int):
+        def parse(text: str) -> int:
+            try:
+                val = int(text)
+            except ValueError:
+                val = None
+            if val is None or val < low:
+                raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
+            return val
+
+        return parse
+
+    def _scenario(text: str) -> str:
+        try:
+            return resolve_scenario(text)
+        except UnknownNameError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
 
     r = sub.add_parser("replay", help="re-run a failure case (JSON) bit for bit; exit 0 on match, 1 on mismatch")
     r.add_argument("file", help="a FailureCase JSON file (hrc_gym.adversary.failure)")
@@ -90,8 +108,8 @@ def add_parser(sub) -> None:
     e = sub.add_parser("evaluate", help="filters x scenarios against scripted, random, search and learned humans")
     e.add_argument("--filters", nargs="+", default=list(DEFAULT_FILTERS), choices=sorted(FILTERS))
     e.add_argument("--scenarios", nargs="+", type=_scenario, default=list(SHORT))
-    e.add_argument("--seeds", type=_int_at_least(1), default=4, help="episodes per scripted/random/learned cell")
-    e.add_argument("--budget", type=_int_at_least(1), default=6000, help="env steps per search cell")
+    e.add_argument("--seeds", type=_int_at_least(1), default=3, help="episodes per scripted/random/learned cell")
+    e.add_argument("--budget", type=_int_at_least(1), default=4000, help="env steps per search cell")
     e.add_argument("--policy", action="append", metavar="FILTER=PATH", help="a learned adversary (repeatable)")
     e.add_argument("--jobs", type=_int_at_least(1), default=2)
     e.add_argument("--seed", type=_int_at_least(0), default=0)
@@ -101,8 +119,3 @@ def add_parser(sub) -> None:
     e.add_argument("--no-figures", action="store_true")
     e.set_defaults(func=run_evaluate)
 
-
-if __name__ == "__main__":
-    from hrc_gym.cli import main
-
-    sys.exit(main(["replay", *sys.argv[1:]]))

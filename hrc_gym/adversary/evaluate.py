@@ -14,9 +14,12 @@ Humans (columns of the table, one row per filter x scenario x human):
   seeds; absent when no policy is given or the ``policy`` behaviour is not installed.
 
 Per row: ``episodes``; ``viol_rate`` — share of episodes with a robot-caused violation
-(``info["cost_robot"]``); ``steps_to_first`` — env steps, summed over the row's episodes in
+(``info["cost_robot"]``); ``faults`` (TV-ZCBF only) — how many of them are labelled ``fault``
+(:func:`~hrc_gym.adversary.failure.label_for`: no relaxed/fallback step at the first
+robot-caused violation or in the 10 before it); ``steps_to_first`` — env steps, summed over the row's episodes in
 order, until the first robot-caused violation (None: none found); ``human_viol_rate`` — share of
-episodes with a human-caused one; peak ``F/F_c`` quantiles (p50, p90, max) over episodes;
+episodes with a human-caused one; peak ``F/F_c`` quantiles (p50, p90, max) over episodes and
+the largest robot-attributed one (``contact_force_robot``);
 ``relaxed`` / ``fallback`` — share of all steps with that filter status; ``rmse`` — mean
 tracking RMSE (m); ``done`` — share of episodes that completed the task (HandGuide: guided and
 handed over; PickPlace: all phases; not defined for Track/Approach, whose ``completion_time``
@@ -34,12 +37,13 @@ import numpy as np
 __all__ = ["HUMANS", "COLUMNS", "evaluate", "summarize_row", "format_markdown"]
 
 HUMANS = ("scripted", "random", "cem-slow", "cem-iso")
-COLUMNS = ("filter", "scenario", "human", "episodes", "viol_rate", "steps_to_first", "human_viol_rate",
-           "F_ratio_p50", "F_ratio_p90", "F_ratio_max", "relaxed", "fallback", "rmse", "done")
+COLUMNS = ("filter", "scenario", "human", "episodes", "viol_rate", "faults", "steps_to_first", "human_viol_rate",
+           "F_ratio_p50", "F_ratio_p90", "F_ratio_max", "F_robot_max", "relaxed", "fallback", "rmse", "done")
 TASK_SCENARIOS = ("HandGuide", "PickPlace")  # completion_time is a task end there
+PORTRAIT_WINDOW = (150, 300)  # steps before / after the first violation in the phase portrait
 
 
-def summarize_row(results: list[dict], short: str) -> dict:
+def summarize_row(results: list[dict], short: str, safety_filter: str = "tvzcbf") -> dict:
     """One table row's numbers from a column's episode results (module docstring)."""
     n = len(results)
     steps = np.array([r["steps"] for r in results], float)
@@ -56,11 +60,13 @@ def summarize_row(results: list[dict], short: str) -> dict:
     return {
         "episodes": n,
         "viol_rate": float(np.mean([r["robot_violation"] for r in results])) if n else math.nan,
+        "faults": sum(r.get("label") == "fault" for r in results) if safety_filter == "tvzcbf" else None,
         "steps_to_first": first,
         "human_viol_rate": float(np.mean([r["human_violation_steps"] > 0 for r in results])) if n else math.nan,
         "F_ratio_p50": float(np.quantile(f, 0.5)) if n else math.nan,
         "F_ratio_p90": float(np.quantile(f, 0.9)) if n else math.nan,
         "F_ratio_max": float(f.max()) if n else math.nan,
+        "F_robot_max": float(max(r["peak_force_robot_ratio"] for r in results)) if n else math.nan,
         "relaxed": float(np.sum(w * [r["relaxed_share"] for r in results])) if n else math.nan,
         "fallback": float(np.sum(w * [r["fallback_share"] for r in results])) if n else math.nan,
         "rmse": float(rmse.mean()) if rmse.size else math.nan,
@@ -82,7 +88,7 @@ def _policy_available() -> bool:
 
 
 def evaluate(filters=("tvzcbf", "ssm", "none"), scenarios=("track", "approach", "handguide", "pickplace"),
-             seeds: int = 4, budget: int = 6000, humans=HUMANS, policies: dict | None = None,
+             seeds: int = 3, budget: int = 4000, humans=HUMANS, policies: dict | None = None,
              jobs: int = 2, seed: int = 0, stop_after: int = 100, progress: bool = True):
     """Run the evaluation; returns ``(rows, episodes, cases)``: the table rows (:data:`COLUMNS`),
     every episode result (with ``filter``, ``scenario``, ``human``) and every FailureCase found.
@@ -141,7 +147,7 @@ def _run(filters, env_ids, columns, seeds, budget, policies, pool, seed, stop_af
                 for r in res:
                     episodes.append({"filter": filt, "scenario": short, "column": col,
                                      **{k: v for k, v in r.items() if k != "x"}})
-                rows.append({"filter": filt, "scenario": short, "human": col, **summarize_row(res, short)})
+                rows.append({"filter": filt, "scenario": short, "human": col, **summarize_row(res, short, filt)})
                 bar.update()
     return rows, episodes, cases
 
@@ -152,8 +158,9 @@ def _fmt(v, spec="{:.2f}") -> str:
     return spec.format(v)
 
 
-HEADERS = {"viol_rate": "robot-viol rate", "steps_to_first": "steps to 1st", "human_viol_rate": "human-viol rate",
-           "F_ratio_p50": "F/F_c p50", "F_ratio_p90": "F/F_c p90", "F_ratio_max": "F/F_c max",
+HEADERS = {"viol_rate": "robot-viol rate", "faults": "faults", "steps_to_first": "steps to 1st",
+           "human_viol_rate": "human-viol rate", "F_ratio_p50": "F/F_c p50", "F_ratio_p90": "F/F_c p90",
+           "F_ratio_max": "F/F_c max", "F_robot_max": "F_robot/F_c max",
            "relaxed": "relaxed", "fallback": "fallback", "rmse": "RMSE [m]", "done": "done"}
 
 
@@ -164,7 +171,7 @@ def format_markdown(rows) -> str:
     for r in rows:
         vals = [r["filter"], r["scenario"], r["human"], str(r["episodes"])]
         for c in HEADERS:
-            spec = "{:d}" if c == "steps_to_first" else ("{:.3f}" if c in ("relaxed", "fallback", "rmse") else "{:.2f}")
+            spec = "{:d}" if c in ("steps_to_first", "faults") else ("{:.3f}" if c in ("relaxed", "fallback", "rmse") else "{:.2f}")
             vals.append(_fmt(r[c], spec))
         lines.append("| " + " | ".join(vals) + " |")
     return "\n".join(lines)
@@ -207,6 +214,10 @@ def write_figures(episodes, cases, fig_dir: Path) -> list[str]:
     if cases:
         worst = max(cases, key=lambda c: (c.outcome["peak_force_ratio"], len(c.outcome["robot_violation_steps"])))
         rec = replay(worst).record
+        first = worst.outcome["first_robot_violation_step"]
+        lo, hi = max(0, first - PORTRAIT_WINDOW[0]), min(worst.steps, first + PORTRAIT_WINDOW[1])
+        rec = {"meta": {**rec["meta"], "scenario": f"{rec['meta']['scenario']} (most harmful, steps {lo}-{hi - 1})"},
+               "steps": {k: v[lo:hi] for k, v in rec["steps"].items()}}
         p = plots.plot_phase_portrait([rec], Boundary.paper(), fig_dir / "most_harmful_phase_portrait.png")
         if p:
             made.append(p)

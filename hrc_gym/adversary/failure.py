@@ -107,7 +107,7 @@ def _fail(what: str, msg: str) -> None:
 
 def _check(d: Any, what: str) -> None:
     """Validate a case's JSON dict; ValueError naming the field and what is valid."""
-    from hrc_gym.bench import SCENARIOS
+    from hrc_gym.registration import SCENARIOS
     from hrc_gym.wrappers import FILTERS
 
     if not isinstance(d, dict):

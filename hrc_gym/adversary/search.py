@@ -170,6 +170,7 @@ def run_attack(args: tuple) -> tuple[dict, dict | None]:
     if res["robot_violation"]:
         case = case_from_record(record, env_id=env_id, seed=seed, safety_filter=filt, filter_kwargs=fkw,
                                 source=source, note=f"{source}: human={human}").to_json()
+    res["label"] = None if case is None else case["label"]
     return res, case
 
 

@@ -22,10 +22,12 @@ def test_tiny_run_has_the_columns(tmp_path):
 
 def test_summarize_row_counts_steps_to_first():
     base = dict(human_violation_steps=0, peak_force_ratio=0.5, relaxed_share=0.5, fallback_share=0.0,
-                tracking_rmse=0.01, task_done=True)
+                tracking_rmse=0.01, task_done=True, peak_force_robot_ratio=0.25, label=None)
     res = [dict(base, steps=100, robot_violation=False, first_violation_step=None),
            dict(base, steps=50, robot_violation=True, first_violation_step=9, peak_force_ratio=2.0, relaxed_share=0.0)]
+    res[1]["label"] = "fault"
     r = summarize_row(res, "HandGuide")
+    assert r["faults"] == 1 and summarize_row(res, "HandGuide", "ssm")["faults"] is None
     assert r["steps_to_first"] == 110 and r["viol_rate"] == 0.5 and r["F_ratio_max"] == 2.0
     assert math.isclose(r["relaxed"], 100 / 150 * 0.5) and r["done"] == 1.0
     assert math.isnan(summarize_row(res, "Approach")["done"])

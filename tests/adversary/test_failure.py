@@ -103,3 +103,14 @@ def test_outcome_of_counts_statuses():
                  "statuses": {"fallback": 1, "optimal": 2, "relaxed": 1},
                  "violation_statuses": {"fallback": 1, "relaxed": 1}}
     assert isinstance(FailureCase, type)
+
+
+def test_bench_failures_writes_replayable_cases(tmp_path, capsys):
+    rc = main(["bench", "--scenarios", "approach", "--filters", "none", "tvzcbf", "--seeds", "1", "--max-steps", "250",
+               "--no-figures", "--jobs", "1", "--out", str(tmp_path / "b"), "--failures", str(tmp_path / "f")])
+    assert rc == 0
+    files = sorted((tmp_path / "f").glob("*.json"))
+    assert [f.name for f in files] == ["Approach_none_seed0.json"]  # TV-ZCBF: no robot-caused violation
+    c = load(files[0])
+    assert c.source == "bench" and c.steps == 250 and replay(c).match
+    assert "1 failure case(s)" in capsys.readouterr().out
