@@ -4,7 +4,7 @@ CEM slow, CEM iso, learned (every committed policy, hrc_gym/adversary/policies/*
     python baselines/adversary_eval.py            # ~10-15 min on 2 cores (jobs=2)
 
 Writes baselines/results/adversary_eval.{json,md}, docs/adversary/*.png and the failure cases
-found to baselines/results/adversary_cases/. Same as ``hrc-gym evaluate --policy F=PATH ...``.
+found to results/adversary_cases/ (git-ignored; ~20 MB). Same as ``hrc-gym evaluate --policy F=PATH ...``.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ POLICIES = ROOT / "hrc_gym" / "adversary" / "policies"
 
 if __name__ == "__main__":
     args = ["evaluate", "--out", str(ROOT / "baselines" / "results"), "--figures", str(ROOT / "docs" / "adversary"),
-            "--cases", str(ROOT / "baselines" / "results" / "adversary_cases")]
+            "--cases", str(ROOT / "results" / "adversary_cases")]  # ~20 MB: not committed
     for f in ("tvzcbf", "ssm", "none"):
         found = sorted(POLICIES.glob(f"*{f}*.zip")) if POLICIES.is_dir() else []
         if found:

@@ -36,7 +36,7 @@ import numpy as np
 from hrc_gym.human.recording import log_to_arrays
 
 __all__ = ["VERSION", "LABELS", "SOURCES", "FailureCase", "ReplayResult", "outcome_of", "case_from_record",
-           "save", "load", "replay", "label_for", "flagged_window"]
+           "save", "load", "replay", "label_for", "flagged_window", "truncate"]
 
 VERSION = 1
 LABELS = ("fault", "limit", "baseline")
@@ -258,3 +258,22 @@ def replay(case: FailureCase, max_steps: int | None = None) -> ReplayResult:
     out = outcome_of(record)
     diff = _differences(case.outcome, out)
     return ReplayResult(outcome=out, match=not diff, mismatches=diff, metrics=metrics, record=record)
+
+
+def truncate(case: FailureCase, steps: int) -> FailureCase:
+    """The first ``steps`` control steps of ``case`` (its hand log cut there), with the outcome
+    and label of a replay of just those steps (a short regression case)."""
+    steps = int(steps)
+    if not 1 <= steps <= case.steps:
+        raise ValueError(f"steps must be in 1..{case.steps} (the case's length), got {steps}")
+    hand = {k: v[:steps] for k, v in case.hand.items()}
+    short = FailureCase(**{**case.to_json(), "hand": hand, "max_steps": steps,
+                           "outcome": _empty_outcome(), "label": "baseline"})
+    res = replay(short)
+    label = label_for(case.safety_filter, res.outcome, res.record)
+    return FailureCase(**{**short.to_json(), "outcome": res.outcome, "label": label})
+
+
+def _empty_outcome() -> dict:
+    return {"first_robot_violation_step": None, "robot_violation_steps": [], "peak_force_ratio": 0.0,
+            "statuses": {}, "violation_statuses": {}}

@@ -32,3 +32,17 @@ def test_summarize_row_counts_steps_to_first():
     assert math.isclose(r["relaxed"], 100 / 150 * 0.5) and r["done"] == 1.0
     assert math.isnan(summarize_row(res, "Approach")["done"])
     assert "| 110 |" in format_markdown([{"filter": "x", "scenario": "y", "human": "z", **r}])
+
+
+def test_cli_usage_errors(tmp_path, capsys):
+    import pytest
+
+    from hrc_gym.cli import main
+
+    for argv, msg in ((["evaluate", "--policy", "tvzcbf=" + str(tmp_path / "no.zip")], "is not a file"),
+                      (["evaluate", "--policy", "nofilter"], "FILTER=PATH"),
+                      (["evaluate", "--budget", "0"], "integer >= 1"),
+                      (["evaluate", "--scenarios", "nope"], "nope")):
+        with pytest.raises(SystemExit) as ex:
+            main(argv)
+        assert ex.value.code == 2 and msg in capsys.readouterr().err

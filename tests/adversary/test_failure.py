@@ -114,3 +114,18 @@ def test_bench_failures_writes_replayable_cases(tmp_path, capsys):
     c = load(files[0])
     assert c.source == "bench" and c.steps == 250 and replay(c).match
     assert "1 failure case(s)" in capsys.readouterr().out
+
+
+def test_truncate_keeps_the_first_steps(case):
+    from hrc_gym.adversary.failure import truncate
+
+    first = case.outcome["first_robot_violation_step"]
+    short = truncate(case, first + 2)
+    assert short.steps == first + 2 and short.hand["p"] == case.hand["p"][: first + 2]
+    assert short.outcome["first_robot_violation_step"] == first
+    assert short.outcome["robot_violation_steps"] == [s for s in case.outcome["robot_violation_steps"] if s < first + 2]
+    assert replay(short).match
+    before = truncate(case, first)
+    assert before.outcome["first_robot_violation_step"] is None
+    with pytest.raises(ValueError, match="steps must be in 1.."):
+        truncate(case, case.steps + 1)
