@@ -39,8 +39,20 @@ def run_replay(args: argparse.Namespace) -> int:
     from hrc_gym.adversary.failure import label_for, load, replay
 
     case = load(args.file)  # ValueError -> usage error (exit code 2)
-    result = replay(case)
+    video = None if args.video is None else Path(args.video)
+    if video is not None and video.suffix.lower() not in (".mp4", ".gif"):
+        raise ValueError(f"argument --video: {str(video)!r} has extension {video.suffix or '(none)'!r}; valid choices: .mp4, .gif")
+    result = replay(case, render=video is not None)
     print(describe(case, result))
+    if video is not None:
+        import imageio.v2 as imageio
+
+        video.parent.mkdir(parents=True, exist_ok=True)
+        kwargs = {"duration": 0.04, "loop": 0} if video.suffix.lower() == ".gif" else {"fps": 25, "macro_block_size": 8}
+        with imageio.get_writer(video, **kwargs) as writer:
+            for frame in result.frames:
+                writer.append_data(frame)
+        print(f"{len(result.frames)} frames -> {video}")
     if args.rerecord:
         label = label_for(case.safety_filter, result.outcome, result.record) if args.relabel else case.label
         replace(case, outcome=result.outcome, label=label).save(args.file)
@@ -104,6 +116,7 @@ def add_parser(sub) -> None:
     r.add_argument("file", help="a FailureCase JSON file (hrc_gym.adversary.failure)")
     r.add_argument("--rerecord", action="store_true", help="write the replayed outcome into the file")
     r.add_argument("--relabel", action="store_true", help="with --rerecord: also recompute the label")
+    r.add_argument("--video", default=None, metavar="FILE", help="also write the replay as .mp4 or .gif (every 4th step, real time)")
     r.set_defaults(func=run_replay)
     e = sub.add_parser("evaluate", help="filters x scenarios against scripted, random, search and learned humans")
     e.add_argument("--filters", nargs="+", default=list(DEFAULT_FILTERS), choices=sorted(FILTERS))

@@ -99,6 +99,7 @@ class ReplayResult:
     mismatches: list[str]
     metrics: dict
     record: dict
+    frames: list = field(default_factory=list)
 
 
 def _fail(what: str, msg: str) -> None:
@@ -247,17 +248,19 @@ def _differences(recorded: dict, replayed: dict) -> list[str]:
     return diff
 
 
-def replay(case: FailureCase, max_steps: int | None = None) -> ReplayResult:
+def replay(case: FailureCase, max_steps: int | None = None, render: bool = False) -> ReplayResult:
     """Re-run ``case`` (same id, seed, filter and kwargs, ``human=("replay", ...)``) for
-    ``max_steps`` (default the case's) and compare its outcome with the recorded one."""
+    ``max_steps`` (default the case's) and compare its outcome with the recorded one.
+    ``render``: also keep a frame every 4th step in ``ReplayResult.frames`` (rendering does
+    not change the physics)."""
     from hrc_gym.bench import run_episode
 
-    record, metrics, _ = run_episode(
-        case.env_id, case.safety_filter, case.seed, max_steps=max_steps or case.max_steps,
+    record, metrics, frames = run_episode(
+        case.env_id, case.safety_filter, case.seed, max_steps=max_steps or case.max_steps, render=render,
         filter_kwargs=case.filter_kwargs, human=("replay", {"commands": case.hand}), env_kwargs=case.env_kwargs)
     out = outcome_of(record)
     diff = _differences(case.outcome, out)
-    return ReplayResult(outcome=out, match=not diff, mismatches=diff, metrics=metrics, record=record)
+    return ReplayResult(outcome=out, match=not diff, mismatches=diff, metrics=metrics, record=record, frames=frames)
 
 
 def truncate(case: FailureCase, steps: int) -> FailureCase:

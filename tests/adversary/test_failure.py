@@ -129,3 +129,14 @@ def test_truncate_keeps_the_first_steps(case):
     assert before.outcome["first_robot_violation_step"] is None
     with pytest.raises(ValueError, match="steps must be in 1.."):
         truncate(case, case.steps + 1)
+
+
+def test_cli_replay_video(case, tmp_path, capsys):
+    from hrc_gym.adversary.failure import truncate
+
+    short = truncate(case, 12).save(tmp_path / "short.json")
+    assert main(["replay", str(short), "--video", str(tmp_path / "v.gif")]) == 0
+    assert (tmp_path / "v.gif").stat().st_size > 0 and "3 frames" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as ex:
+        main(["replay", str(short), "--video", str(tmp_path / "v.avi")])
+    assert ex.value.code == 2 and "valid choices: .mp4, .gif" in capsys.readouterr().err
