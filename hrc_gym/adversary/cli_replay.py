@@ -9,6 +9,7 @@ how the committed regression cases are refreshed after a filter changes.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 __all__ = ["add_parser", "run_replay", "run_evaluate", "describe"]
@@ -71,6 +72,11 @@ def run_evaluate(args: argparse.Namespace) -> int:
     for k, path in policies.items():
         if not Path(path).is_file():
             raise ValueError(f"argument --policy: {path!r} (for filter {k}) is not a file")
+    from hrc_gym.adversary.evaluate import _policy_available
+
+    if policies and not _policy_available():
+        print("note: the 'policy' behaviour (PolicyHuman) is not installed: the learned columns are skipped",
+              file=sys.stderr)
     rows, episodes, cases = evaluate(args.filters, args.scenarios, seeds=args.seeds, budget=args.budget,
                                      policies=policies, jobs=args.jobs, seed=args.seed)
     out = Path(args.out)

@@ -5,7 +5,8 @@ Humans (columns of the table, one row per filter x scenario x human):
 
 * ``scripted`` — the scenario's own seeded human, seeds ``0..seeds-1``, whole episodes.
 * ``random`` — :class:`~hrc_gym.human.behaviours_motion.RandomReach` around the EE at up to
-  ISO 13855's 1.6 m/s, the same seeds.
+  ISO 13855's 1.6 m/s, the same seeds (min-jerk reaches of at least 0.6 s and ``1.875 d / 1.6``
+  s: peak acceleration ``5.77 d / T²`` at most 8.2 m/s², at ``d = 0.51`` m — within the search's 10 m/s²).
 * ``cem-slow`` / ``cem-iso`` — :func:`hrc_gym.adversary.search.search` (CEM) with a budget of
   ``budget`` env steps in the ``slow`` (paper's assumptions) and ``iso`` regimes; its
   episodes stop ``stop_after`` (100) steps after their first robot-caused violation.
