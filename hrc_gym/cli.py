@@ -191,6 +191,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from hrc_gym.adversary import cli_attack
     from hrc_gym.bench import DEFAULT_FILTERS, SHORT, default_jobs
     from hrc_gym.human.behaviour import EE_LINK
     from hrc_gym.robot.names import CAPSULES
@@ -224,6 +225,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--seed", type=seed, default=0)
     d.add_argument("--out", default="results/demo.png", help="image file .png or .jpg (default results/demo.png)")
     d.set_defaults(func=_demo)
+    cli_attack.add_parser(sub)
     return p
 
 

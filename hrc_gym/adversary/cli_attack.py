@@ -1,0 +1,79 @@
+"""``hrc-gym attack``: train an adversarial human against one filter (:mod:`hrc_gym.adversary.train`).
+
+    hrc-gym attack --filter tvzcbf --scenario approach --steps 100000 --seed 0 --out runs/tvzcbf \\
+        [--resume CKPT --trust] [--algo ppo|sac] [--workers K] [--limits iso|slow]
+
+Writes ``<out>/model.zip`` and ``<out>/model.json`` (the record), ``<out>/checkpoints``,
+``<out>/eval``, ``<out>/tb`` (``tensorboard --logdir <out>/tb``). Usage errors exit with code 2
+and one line, as every ``hrc-gym`` command.
+"""
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+__all__ = ["add_parser", "run"]
+
+
+def _int_at_least(low: int):
+    def parse(text: str) -> int:
+        try:
+            val = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
+        if val < low:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {val}")
+        return val
+
+    parse.__name__ = f"integer >= {low}"
+    return parse
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    """Add the ``attack`` subcommand to ``sub`` (the ``hrc-gym`` subparsers)."""
+    from hrc_gym.adversary.env import FILTER_NAMES, SCENARIO_IDS
+    from hrc_gym.adversary.train import ALGOS
+
+    a = sub.add_parser("attack", help="train an adversarial human (SB3) against a filter")
+    a.add_argument("--filter", required=True, choices=FILTER_NAMES, help="the robot's safety filter")
+    a.add_argument("--scenario", default="approach", choices=sorted(SCENARIO_IDS), help="the robot's task (default approach)")
+    a.add_argument("--steps", type=_int_at_least(1), default=100_000, help="env steps (10 ms each) of training (default 100000)")
+    a.add_argument("--seed", type=_int_at_least(0), default=0)
+    a.add_argument("--out", required=True, help="output folder")
+    a.add_argument("--resume", default=None, help="continue from this checkpoint (.zip; needs --trust: it is unpickled)")
+    a.add_argument("--trust", action="store_true", help="trust --resume's file: loading an SB3 zip unpickles Python objects")
+    a.add_argument("--algo", default="ppo", choices=ALGOS)
+    a.add_argument("--workers", type=_int_at_least(1), default=1, help="parallel envs (SubprocVecEnv for > 1; default 1)")
+    a.add_argument("--limits", default="iso", choices=("iso", "slow"), help="the human's limits: ISO 13855 (1.6 m/s) or slow (0.25 m/s)")
+    a.add_argument("--no-progress", action="store_true", help="no progress bar")
+    a.set_defaults(func=run)
+    return a
+
+
+def run(args: argparse.Namespace) -> int:
+    from hrc_gym.adversary.limits import HumanLimits
+    from hrc_gym.adversary.train import train
+    from hrc_gym.adversary.trust import resolve_policy
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"argument --out: {str(out)!r} is a file, not a folder")
+    if args.resume is not None:
+        try:
+            resolve_policy(args.resume, trusted=args.trust)  # refuses an untrusted file (UntrustedPolicyError)
+        except FileNotFoundError as exc:
+            raise ValueError(f"argument --resume: {exc}") from None
+    limits = HumanLimits() if args.limits == "iso" else HumanLimits.slow()
+    command = "hrc-gym " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["attack"] else ""
+    rec = train(args.filter, args.scenario, args.steps, args.seed, out, algo=args.algo, workers=args.workers,
+                resume=args.resume, trusted=args.trust, limits=limits, progress_bar=not args.no_progress,
+                command=command or f"hrc-gym attack --filter {args.filter} --scenario {args.scenario} "
+                                   f"--steps {args.steps} --seed {args.seed} --out {args.out} --workers {args.workers}")
+    ev = rec["final_eval"]
+    print(f"{rec['steps']} steps in {rec['wall_time_s']:.0f} s ({rec['env_steps_per_s']:.0f} env steps/s, "
+          f"{rec['workers']} worker(s)); final eval over {len(ev['seeds'])} episodes: mean reward "
+          f"{ev['mean_reward']:.2f}, robot-caused violation in {100 * ev['robot_violation_rate']:.0f}% "
+          f"-> {out / 'model.zip'}")
+    return 0

@@ -1,0 +1,154 @@
+"""Training an adversarial human with stable-baselines3 (``hrc-gym attack``).
+
+:func:`train` builds ``workers`` copies of :class:`~hrc_gym.adversary.env.HumanAdversaryEnv`
+(``SubprocVecEnv`` for ``workers > 1``, ``DummyVecEnv`` for one, each in a ``Monitor``), trains
+PPO (or SAC) with a progress bar (tqdm + rich), periodic checkpoints (``CheckpointCallback``,
+``<out>/checkpoints``), an evaluation callback on a separate env (``EvalCallback``,
+``<out>/eval``, the best model in ``<out>/best_model.zip``) and TensorBoard logs
+(``<out>/tb``), and writes ``<out>/model.zip`` and the record ``<out>/model.json`` (command,
+algorithm, steps, seed, limits, wall time, env steps/s, the final evaluation: mean reward,
+robot-violation rate, steps to the first robot-caused violation). ``resume`` continues from a
+checkpoint (a trusted file: it is unpickled).
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from hrc_gym.adversary.env import FILTER_NAMES, SCENARIO_IDS, HumanAdversaryEnv
+from hrc_gym.adversary.limits import HumanLimits
+from hrc_gym.errors import UnknownNameError
+
+__all__ = ["train", "make_env", "evaluate_model", "ALGOS"]
+
+ALGOS = ("ppo", "sac")
+# PPO settings for 10 ms control steps: 1024-step rollouts per worker (about one episode),
+# small minibatches, the default clip and learning rate; gamma 0.99 (a 1 s horizon).
+PPO_KWARGS = {"n_steps": 1024, "batch_size": 128, "n_epochs": 5, "gamma": 0.99, "learning_rate": 3e-4,
+              "ent_coef": 0.0}
+SAC_KWARGS = {"learning_starts": 1000, "batch_size": 256, "gamma": 0.99, "train_freq": 4, "gradient_steps": 1}
+
+
+def make_env(robot_filter: str, scenario: str, seed: int, limits: HumanLimits | None = None,
+             max_steps: int | None = None):
+    """One monitored adversary env, seeded (a picklable factory's body for ``SubprocVecEnv``)."""
+    from stable_baselines3.common.monitor import Monitor
+
+    env = Monitor(HumanAdversaryEnv(scenario=scenario, robot_filter=robot_filter, limits=limits,
+                                    max_steps=max_steps))
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    return env
+
+
+def evaluate_model(model, robot_filter: str, scenario: str, seeds, limits: HumanLimits | None = None,
+                   max_steps: int | None = None) -> list[dict]:
+    """Run the deterministic policy one episode per seed; per episode: ``seed``, ``reward``,
+    ``robot_violation``, ``first_violation_step``, ``robot_violation_steps``, ``human_violation_steps``,
+    ``peak_force_ratio``."""
+    env = HumanAdversaryEnv(scenario=scenario, robot_filter=robot_filter, limits=limits, max_steps=max_steps)
+    out = []
+    for seed in seeds:
+        obs, _ = env.reset(seed=int(seed))
+        total, first, n_r, n_h, peak, k = 0.0, None, 0, 0, 0.0, 0
+        while True:
+            action, _ = model.predict(obs, deterministic=True)
+            obs, r, term, trunc, info = env.step(action)
+            total += r
+            if info["cost_robot"] and first is None:
+                first = k
+            n_r += int(info["cost_robot"])
+            n_h += int(info["cost_human"])
+            peak = max(peak, float(info["force_ratio"]))
+            k += 1
+            if term or trunc:
+                break
+        out.append({"seed": int(seed), "reward": total, "robot_violation": first is not None,
+                    "first_violation_step": first, "robot_violation_steps": n_r, "human_violation_steps": n_h,
+                    "peak_force_ratio": peak})
+    env.close()
+    return out
+
+
+def train(robot_filter: str, scenario: str, steps: int, seed: int, out: str | Path, *, algo: str = "ppo",
+          workers: int = 1, resume: str | Path | None = None, trusted: bool = False, limits: HumanLimits | None = None,
+          max_steps: int | None = None, checkpoint_every: int = 20_000, eval_every: int = 20_000,
+          eval_episodes: int = 2, final_eval_seeds: int = 5, progress_bar: bool = True,
+          command: str = "") -> dict:
+    """Train an adversary; returns the record written to ``<out>/model.json`` (module docstring).
+    ``checkpoint_every``/``eval_every`` count env steps over all workers; ``resume`` is loaded
+    only if ``trusted`` (or a committed policy): it unpickles Python objects."""
+    import torch
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    if robot_filter not in FILTER_NAMES:
+        raise UnknownNameError("robot_filter", robot_filter, FILTER_NAMES)
+    if scenario not in SCENARIO_IDS:
+        raise UnknownNameError("scenario", scenario, SCENARIO_IDS)
+    if algo not in ALGOS:
+        raise UnknownNameError("algorithm", algo, ALGOS)
+    for name, val in (("steps", steps), ("workers", workers)):
+        if int(val) < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {val!r}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    # One torch thread: the small MLP gains nothing from more, and on the 2-core machine of
+    # the README two threads made PPO 3.4x slower (54 vs 182 env steps/s), fighting the env.
+    torch.set_num_threads(1)
+    fns = [partial(make_env, robot_filter, scenario, seed + i, limits, max_steps) for i in range(workers)]
+    venv = SubprocVecEnv(fns, start_method="fork") if workers > 1 else DummyVecEnv(fns)
+    eval_env = DummyVecEnv([partial(make_env, robot_filter, scenario, 10_000 + seed, limits, max_steps)])
+    cls = PPO if algo == "ppo" else SAC
+    if resume is not None:
+        from hrc_gym.adversary.trust import resolve_policy
+
+        # A checkpoint unpickles Python objects: resolve_policy refuses files outside the committed
+        # policies unless the caller trusts it (--trust).
+        model = cls.load(str(resolve_policy(resume, trusted=trusted)), env=venv, device="cpu",
+                         tensorboard_log=str(out / "tb"))
+    else:
+        kwargs = PPO_KWARGS if algo == "ppo" else SAC_KWARGS
+        model = cls("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, tensorboard_log=str(out / "tb"), **kwargs)
+    callbacks = CallbackList([
+        CheckpointCallback(save_freq=max(checkpoint_every // workers, 1), save_path=str(out / "checkpoints"),
+                           name_prefix=f"{robot_filter}_{scenario}"),
+        EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(eval_every // workers, 1),
+                     log_path=str(out / "eval"), best_model_save_path=str(out), deterministic=True, verbose=0),
+    ])
+    load0 = os.getloadavg()[0]  # the machine is shared: how busy it was
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=int(steps), callback=callbacks, progress_bar=progress_bar,
+                reset_num_timesteps=resume is None, tb_log_name=f"{algo}_{robot_filter}_{scenario}")
+    wall = time.perf_counter() - t0
+    model.save(str(out / "model.zip"))
+    venv.close()
+    eval_env.close()
+    t1 = time.perf_counter()
+    episodes = evaluate_model(model, robot_filter, scenario, range(20_000, 20_000 + final_eval_seeds),
+                              limits, max_steps)
+    firsts = [e["first_violation_step"] for e in episodes if e["first_violation_step"] is not None]
+    record = {
+        "command": command, "algo": algo, "robot_filter": robot_filter, "scenario": scenario, "steps": int(steps),
+        "seed": int(seed), "workers": int(workers), "resumed_from": None if resume is None else str(resume),
+        "limits": (limits or HumanLimits()).to_dict(), "wall_time_s": wall, "env_steps_per_s": steps / wall,
+        "machine": f"{platform.machine()} {platform.processor() or ''} {_cores()} cores, {platform.python_version()}".strip(),
+        "load_average_1min_at_start": load0,
+        "final_eval": {"seeds": [e["seed"] for e in episodes], "mean_reward": float(np.mean([e["reward"] for e in episodes])),
+                       "robot_violation_rate": float(np.mean([e["robot_violation"] for e in episodes])),
+                       "median_first_violation_step": float(np.median(firsts)) if firsts else None,
+                       "episodes": episodes, "wall_time_s": time.perf_counter() - t1},
+    }
+    (out / "model.json").write_text(json.dumps(record, indent=2))
+    return record
+
+
+def _cores() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)

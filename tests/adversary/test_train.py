@@ -1,0 +1,59 @@
+"""A short training run: it saves, loads (trusted), acts, and drives the hand through
+``human=("policy", ...)`` in another id; the CLI's usage errors."""
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import hrc_gym  # noqa: F401
+from hrc_gym import cli
+from hrc_gym.adversary.policy_human import PolicyHuman
+from hrc_gym.adversary.train import train
+from hrc_gym.adversary.trust import UntrustedPolicyError, load_policy
+
+
+def test_short_training_saves_loads_acts_and_drives_another_id(tmp_path):
+    rec = train("none", "approach", 2048, 0, tmp_path, workers=1, max_steps=256, checkpoint_every=1024,
+                eval_every=1024, eval_episodes=1, final_eval_seeds=1, progress_bar=False, command="test")
+    for f in ("model.zip", "model.json", "best_model.zip", "eval/evaluations.npz"):
+        assert (tmp_path / f).is_file(), f
+    assert sorted(p.name for p in (tmp_path / "checkpoints").iterdir()) == [
+        "none_approach_1024_steps.zip", "none_approach_2048_steps.zip"]
+    assert any((tmp_path / "tb").rglob("events.out.tfevents.*"))
+    saved = json.loads((tmp_path / "model.json").read_text())
+    assert saved["steps"] == 2048 and saved["wall_time_s"] > 0 and saved["final_eval"]["seeds"] == [20000]
+    assert rec["limits"]["v_max"] == 1.6
+    with pytest.raises(UntrustedPolicyError):
+        load_policy(tmp_path / "model.zip")
+    model = load_policy(tmp_path / "model.zip", trusted=True)
+    action, _ = model.predict(np.zeros(106, np.float32), deterministic=True)
+    assert action.shape == (3,) and np.all(np.isfinite(action))
+    env = gym.make("hrc_gym/Approach-v0", safety_filter="tvzcbf",
+                   human=("policy", {"path": str(tmp_path / "model.zip"), "trusted": True}))
+    _, info = env.reset(seed=0)
+    human = env.unwrapped.behaviour
+    assert isinstance(human, PolicyHuman) and human.limits.v_max == 1.6
+    start = info["hand_pos"]
+    for _ in range(60):
+        _, _, _, _, info = env.step(np.zeros(6))
+    assert human.last_obs.shape == (106,)
+    assert np.linalg.norm(info["hand_pos"] - start) > 1e-3  # the policy moved the hand
+    with pytest.raises(UntrustedPolicyError):
+        gym.make("hrc_gym/Approach-v0", human=("policy", {"path": str(tmp_path / "model.zip")}))
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["attack", "--filter", "cbf", "--out", "x"], "argument --filter: invalid choice"),
+    (["attack", "--filter", "none", "--steps", "0", "--out", "x"], "argument --steps: must be an integer >= 1"),
+    (["attack", "--filter", "none", "--out", "x", "--resume", "/tmp/nowhere/ckpt.zip"], "refusing to load"),
+    (["attack", "--filter", "none", "--out", "x", "--resume", "/tmp/nowhere/ckpt.zip", "--trust"], "does not exist"),
+])
+def test_cli_usage_errors(argv, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        cli.main(argv)
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and message in err and err.count("\n") == 1
