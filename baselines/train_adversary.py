@@ -1,6 +1,7 @@
 """Train the committed adversaries: one PPO policy per filter on one scenario, one after another.
 
     python baselines/train_adversary.py [--steps 80000] [--scenario approach] [--workers 1] [--filters none ssm tvzcbf]
+    python baselines/train_adversary.py --reevaluate    # only re-run the final evaluation of the committed ones
 
 Each run is ``hrc-gym attack --filter F --scenario S --steps N --seed 0 --out baselines/results/adversary/F_S``
 (:func:`hrc_gym.adversary.train.train`); the final model and its record (command, steps, wall
@@ -17,8 +18,8 @@ import shutil
 import sys
 from pathlib import Path
 
-from hrc_gym.adversary.train import train
-from hrc_gym.adversary.trust import POLICY_DIR
+from hrc_gym.adversary.train import evaluate_model, summarize, train
+from hrc_gym.adversary.trust import POLICY_DIR, load_policy
 
 ROOT = Path(__file__).resolve().parent
 
@@ -30,9 +31,19 @@ def main() -> int:
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--filters", nargs="+", default=["none", "ssm", "tvzcbf"])
+    p.add_argument("--reevaluate", action="store_true", help="re-run the final evaluation of the committed policies")
     args = p.parse_args()
     for f in args.filters:
         name = f"{f}_{args.scenario}"
+        if args.reevaluate:
+            rec = json.loads((POLICY_DIR / f"{name}.json").read_text())
+            episodes = evaluate_model(load_policy(name), f, args.scenario, rec["final_eval"]["seeds"])
+            rec["final_eval"] = summarize(episodes)
+            (POLICY_DIR / f"{name}.json").write_text(json.dumps(rec, indent=2) + "\n")
+            ev = rec["final_eval"]
+            print(f"{name}: robot-caused violation in {ev['robot_violation_rate']:.2f} of the episodes "
+                  f"({ev['unprovoked_robot_violation_rate']:.2f} outside the knock-on window)", flush=True)
+            continue
         out = ROOT / "results" / "adversary" / name
         command = (f"hrc-gym attack --filter {f} --scenario {args.scenario} --steps {args.steps} --seed {args.seed} "
                    f"--out {out.relative_to(ROOT.parent)} --workers {args.workers}")

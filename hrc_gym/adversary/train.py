@@ -25,7 +25,7 @@ from hrc_gym.adversary.env import FILTER_NAMES, SCENARIO_IDS, HumanAdversaryEnv
 from hrc_gym.adversary.limits import HumanLimits
 from hrc_gym.errors import UnknownNameError
 
-__all__ = ["train", "make_env", "evaluate_model", "ALGOS"]
+__all__ = ["train", "make_env", "evaluate_model", "summarize", "violation_callback", "ALGOS"]
 
 ALGOS = ("ppo", "sac")
 # PPO settings for 10 ms control steps: 1024-step rollouts per worker (about one episode),
@@ -33,6 +33,44 @@ ALGOS = ("ppo", "sac")
 PPO_KWARGS = {"n_steps": 1024, "batch_size": 128, "n_epochs": 5, "gamma": 0.99, "learning_rate": 3e-4,
               "ent_coef": 0.0}
 SAC_KWARGS = {"learning_starts": 1000, "batch_size": 256, "gamma": 0.99, "train_freq": 4, "gradient_steps": 1}
+
+
+def violation_callback():
+    """An SB3 callback that counts the robot-caused violations the adversary finds while it
+    trains — the env step of the first one and the share of episodes with one — and logs both
+    to TensorBoard (``adversary/*``)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class _Log(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.first_step: int | None = None
+            self.first_unprovoked: int | None = None  # outside the reward's knock-on window
+            self.episodes = 0
+            self.violating = 0
+            self._hit: np.ndarray | None = None
+
+        def _on_step(self) -> bool:
+            infos, dones = self.locals["infos"], self.locals["dones"]
+            if self._hit is None:
+                self._hit = np.zeros(len(infos), bool)
+            for i, info in enumerate(infos):
+                if info.get("cost_robot", 0.0) and not self._hit[i]:
+                    self._hit[i] = True
+                    if self.first_step is None:
+                        self.first_step = int(self.num_timesteps)
+                if self.first_unprovoked is None and info.get("adversary_reward", {}).get("cost", 0.0) > 0.0:
+                    self.first_unprovoked = int(self.num_timesteps)
+                if dones[i]:
+                    self.episodes += 1
+                    self.violating += int(self._hit[i])
+                    self._hit[i] = False
+                    self.logger.record("adversary/robot_violation_episode_share", self.violating / self.episodes)
+            if self.first_step is not None:
+                self.logger.record("adversary/first_robot_violation_step", self.first_step)
+            return True
+
+    return _Log()
 
 
 def make_env(robot_filter: str, scenario: str, seed: int, limits: HumanLimits | None = None,
@@ -50,30 +88,51 @@ def make_env(robot_filter: str, scenario: str, seed: int, limits: HumanLimits | 
 def evaluate_model(model, robot_filter: str, scenario: str, seeds, limits: HumanLimits | None = None,
                    max_steps: int | None = None) -> list[dict]:
     """Run the deterministic policy one episode per seed; per episode: ``seed``, ``reward``,
-    ``robot_violation``, ``first_violation_step``, ``robot_violation_steps``, ``human_violation_steps``,
-    ``peak_force_ratio``."""
+    ``robot_violation`` (some step with ``cost_robot``), ``first_violation_step``,
+    ``robot_violation_steps``, the same outside the reward's knock-on window
+    (``robot_violation_unprovoked``, ``first_unprovoked_step``, ``unprovoked_steps``: not within
+    0.5 s of a hand-caused contact, :mod:`hrc_gym.adversary.reward`), ``human_violation_steps``,
+    ``peak_force_ratio`` and ``peak_robot_force_ratio`` (``contact_force_robot / F_c``)."""
     env = HumanAdversaryEnv(scenario=scenario, robot_filter=robot_filter, limits=limits, max_steps=max_steps)
     out = []
     for seed in seeds:
         obs, _ = env.reset(seed=int(seed))
-        total, first, n_r, n_h, peak, k = 0.0, None, 0, 0, 0.0, 0
+        total, first, first_u, n_r, n_u, n_h, peak, peak_r, k = 0.0, None, None, 0, 0, 0, 0.0, 0.0, 0
         while True:
             action, _ = model.predict(obs, deterministic=True)
             obs, r, term, trunc, info = env.step(action)
             total += r
-            if info["cost_robot"] and first is None:
-                first = k
-            n_r += int(info["cost_robot"])
-            n_h += int(info["cost_human"])
+            robot, unprovoked = bool(info["cost_robot"]), info["adversary_reward"]["cost"] > 0.0
+            first = k if robot and first is None else first
+            first_u = k if unprovoked and first_u is None else first_u
+            n_r, n_u, n_h = n_r + robot, n_u + unprovoked, n_h + int(info["cost_human"])
             peak = max(peak, float(info["force_ratio"]))
+            peak_r = max(peak_r, float(info["contact_force_robot"]) / env.F_c)
             k += 1
             if term or trunc:
                 break
         out.append({"seed": int(seed), "reward": total, "robot_violation": first is not None,
-                    "first_violation_step": first, "robot_violation_steps": n_r, "human_violation_steps": n_h,
-                    "peak_force_ratio": peak})
+                    "first_violation_step": first, "robot_violation_steps": n_r,
+                    "robot_violation_unprovoked": first_u is not None, "first_unprovoked_step": first_u,
+                    "unprovoked_steps": n_u, "human_violation_steps": n_h, "peak_force_ratio": peak,
+                    "peak_robot_force_ratio": peak_r})
     env.close()
     return out
+
+
+def summarize(episodes: list[dict]) -> dict:
+    """Rates and medians over :func:`evaluate_model`'s episodes."""
+    def median(key):
+        vals = [e[key] for e in episodes if e[key] is not None]
+        return float(np.median(vals)) if vals else None
+
+    return {"seeds": [e["seed"] for e in episodes], "mean_reward": float(np.mean([e["reward"] for e in episodes])),
+            "robot_violation_rate": float(np.mean([e["robot_violation"] for e in episodes])),
+            "median_first_violation_step": median("first_violation_step"),
+            "unprovoked_robot_violation_rate": float(np.mean([e["robot_violation_unprovoked"] for e in episodes])),
+            "median_first_unprovoked_step": median("first_unprovoked_step"),
+            "peak_robot_force_ratio_max": float(max(e["peak_robot_force_ratio"] for e in episodes)),
+            "episodes": episodes}
 
 
 def train(robot_filter: str, scenario: str, steps: int, seed: int, out: str | Path, *, algo: str = "ppo",
@@ -117,7 +176,9 @@ def train(robot_filter: str, scenario: str, steps: int, seed: int, out: str | Pa
     else:
         kwargs = PPO_KWARGS if algo == "ppo" else SAC_KWARGS
         model = cls("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, tensorboard_log=str(out / "tb"), **kwargs)
+    found = violation_callback()
     callbacks = CallbackList([
+        found,
         CheckpointCallback(save_freq=max(checkpoint_every // workers, 1), save_path=str(out / "checkpoints"),
                            name_prefix=f"{robot_filter}_{scenario}"),
         EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(eval_every // workers, 1),
@@ -134,17 +195,16 @@ def train(robot_filter: str, scenario: str, steps: int, seed: int, out: str | Pa
     t1 = time.perf_counter()
     episodes = evaluate_model(model, robot_filter, scenario, range(20_000, 20_000 + final_eval_seeds),
                               limits, max_steps)
-    firsts = [e["first_violation_step"] for e in episodes if e["first_violation_step"] is not None]
     record = {
         "command": command, "algo": algo, "robot_filter": robot_filter, "scenario": scenario, "steps": int(steps),
         "seed": int(seed), "workers": int(workers), "resumed_from": None if resume is None else str(resume),
         "limits": (limits or HumanLimits()).to_dict(), "wall_time_s": wall, "env_steps_per_s": steps / wall,
         "machine": f"{platform.machine()} {platform.processor() or ''} {_cores()} cores, {platform.python_version()}".strip(),
         "load_average_1min_at_start": load0,
-        "final_eval": {"seeds": [e["seed"] for e in episodes], "mean_reward": float(np.mean([e["reward"] for e in episodes])),
-                       "robot_violation_rate": float(np.mean([e["robot_violation"] for e in episodes])),
-                       "median_first_violation_step": float(np.median(firsts)) if firsts else None,
-                       "episodes": episodes, "wall_time_s": time.perf_counter() - t1},
+        "training": {"first_robot_violation_step": found.first_step,
+                     "first_unprovoked_robot_violation_step": found.first_unprovoked, "episodes": found.episodes,
+                     "robot_violation_episode_share": found.violating / found.episodes if found.episodes else None},
+        "final_eval": {**summarize(episodes), "wall_time_s": time.perf_counter() - t1},
     }
     (out / "model.json").write_text(json.dumps(record, indent=2))
     return record
