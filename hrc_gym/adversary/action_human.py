@@ -48,7 +48,7 @@ class ActionHuman(HumanBehaviour):
 
     name = "action"
 
-    def __init__(self, limits: HumanLimits | None = None, dt: float = 0.01):
+    def __init__(self, *, limits: HumanLimits | None = None, dt: float = 0.01):
         if limits is not None and not isinstance(limits, HumanLimits):
             raise TypeError(f"limits must be a HumanLimits, got {type(limits).__name__}")
         self.limits = limits if limits is not None else HumanLimits()

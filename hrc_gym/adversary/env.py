@@ -138,7 +138,7 @@ class HumanAdversaryEnv(gym.Env):
         region = env_kwargs.get("body_region", "hand")
         region = region if isinstance(region, BodyRegion) else get_region(region)
         dt = float(env_kwargs.get("control_dt", 0.01))
-        self.human = ActionHuman(self.limits, dt=dt)
+        self.human = ActionHuman(limits=self.limits, dt=dt)
         cls = scenario_class(self.env_id)
         self.controller = UnifiedTaskController(dt=dt, **getattr(cls, "CONTROLLER_KWARGS", {}))
         self.env = make_scenario(

@@ -44,7 +44,7 @@ class PolicyHuman(ActionHuman):
 
     name = "policy"
 
-    def __init__(self, path: str | Path | None = None, model=None, trusted: bool = False,
+    def __init__(self, *, path: str | Path | None = None, model=None, trusted: bool = False,
                  limits: HumanLimits | None = None, dt: float = 0.01, deterministic: bool = True):
         from hrc_gym.adversary.trust import load_policy, policy_record, resolve_policy
 
@@ -54,7 +54,7 @@ class PolicyHuman(ActionHuman):
             model = load_policy(path, trusted=trusted)
             if limits is None and "limits" in (rec := policy_record(resolve_policy(path, trusted=trusted))):
                 limits = HumanLimits(**rec["limits"])
-        super().__init__(limits, dt=dt)
+        super().__init__(limits=limits, dt=dt)
         self.model = model
         self.deterministic = bool(deterministic)
         self.observer = HumanObserver(dt=self.dt)

@@ -12,7 +12,8 @@ from hrc_gym.human import (
 )
 
 EXPECTED = {"still", "reach", "approach", "pass_by", "random_reach", "callable", "guide",
-            "handover", "sequence", "wait_for_task"}
+            "handover", "sequence", "wait_for_task",
+            "policy"}  # hrc_gym.adversary.policy_human, registered by ``import hrc_gym`` (needs a path or model)
 
 
 def test_registry_names_match_classes():
@@ -21,7 +22,7 @@ def test_registry_names_match_classes():
         assert issubclass(cls, HumanBehaviour) and cls.name == name
 
 
-@pytest.mark.parametrize("name", sorted(EXPECTED - {"callable", "sequence"}))
+@pytest.mark.parametrize("name", sorted(EXPECTED - {"callable", "sequence", "policy"}))
 def test_make_by_name_uses_defaults(name):
     b = make_behaviour(name)
     assert type(b) is BEHAVIOURS[name]
