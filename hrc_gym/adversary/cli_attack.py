@@ -1,7 +1,7 @@
 """``hrc-gym attack``: train an adversarial human against one filter (:mod:`hrc_gym.adversary.train`).
 
     hrc-gym attack --filter tvzcbf --scenario approach --steps 100000 --seed 0 --out runs/tvzcbf \\
-        [--resume CKPT --trust] [--algo ppo|sac] [--workers K] [--limits iso|slow]
+        [--resume CKPT --trust] [--algo ppo|sac] [--workers K] [--limits iso|slow] [--max-steps N]
 
 Writes ``<out>/model.zip`` and ``<out>/model.json`` (the record), ``<out>/checkpoints``,
 ``<out>/eval``, ``<out>/tb`` (``tensorboard --logdir <out>/tb``). Usage errors exit with code 2
@@ -47,6 +47,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     a.add_argument("--algo", default="ppo", choices=ALGOS)
     a.add_argument("--workers", type=_int_at_least(1), default=1, help="parallel envs (SubprocVecEnv for > 1; default 1)")
     a.add_argument("--limits", default="iso", choices=("iso", "slow"), help="the human's limits: ISO 13855 (1.6 m/s) or slow (0.25 m/s)")
+    a.add_argument("--max-steps", type=_int_at_least(1), default=None, help="episode length, control steps (default: the scenario's)")
     a.add_argument("--no-progress", action="store_true", help="no progress bar")
     a.set_defaults(func=run)
     return a
@@ -68,7 +69,8 @@ def run(args: argparse.Namespace) -> int:
     limits = HumanLimits() if args.limits == "iso" else HumanLimits.slow()
     command = "hrc-gym " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["attack"] else ""
     rec = train(args.filter, args.scenario, args.steps, args.seed, out, algo=args.algo, workers=args.workers,
-                resume=args.resume, trusted=args.trust, limits=limits, progress_bar=not args.no_progress,
+                resume=args.resume, trusted=args.trust, limits=limits, max_steps=args.max_steps,
+                progress_bar=not args.no_progress,
                 command=command or f"hrc-gym attack --filter {args.filter} --scenario {args.scenario} "
                                    f"--steps {args.steps} --seed {args.seed} --out {args.out} --workers {args.workers}")
     ev = rec["final_eval"]

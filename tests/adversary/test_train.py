@@ -57,3 +57,21 @@ def test_cli_usage_errors(argv, message, capsys, tmp_path, monkeypatch):
         cli.main(argv)
     err = capsys.readouterr().err
     assert exc.value.code == 2 and message in err and err.count("\n") == 1
+
+
+def test_cli_attack_trains_and_resumes(tmp_path, capsys):
+    """``hrc-gym attack`` end to end (one PPO rollout, 40-step episodes), then ``--resume`` from
+    its checkpoint (refused without ``--trust``)."""
+    out = tmp_path / "run"
+    base = ["attack", "--filter", "tvzcbf", "--scenario", "track", "--steps", "64", "--seed", "1",
+            "--max-steps", "40", "--no-progress"]
+    assert cli.main([*base, "--out", str(out)]) == 0
+    assert "env steps/s" in capsys.readouterr().out
+    rec = json.loads((out / "model.json").read_text())
+    assert rec["robot_filter"] == "tvzcbf" and rec["scenario"] == "track" and rec["seed"] == 1
+    assert rec["final_eval"]["seeds"] == [20000, 20001, 20002, 20003, 20004]
+    with pytest.raises(SystemExit) as exc:
+        cli.main([*base, "--out", str(tmp_path / "again"), "--resume", str(out / "model.zip")])
+    assert exc.value.code == 2 and "refusing to load" in capsys.readouterr().err
+    assert cli.main([*base, "--out", str(tmp_path / "again"), "--resume", str(out / "model.zip"), "--trust"]) == 0
+    assert json.loads((tmp_path / "again" / "model.json").read_text())["resumed_from"] == str(out / "model.zip")
