@@ -160,6 +160,8 @@ TABLE_FIELDS = (
     ("worst_violation_human", "viol_human [m/s]", "{:.3f}"),
     ("min_h", "min h", "{:.3f}"),
     ("relaxed_steps", "relaxed", "{:.0f}"),
+    ("recovering_steps", "recovering", "{:.0f}"),
+    ("unflagged_robot_steps", "unflagged robot", "{:.0f}"),
     ("time_to_contact", "t_contact [s]", "{:.2f}"),
     ("max_ee_speed_near", "v_EE near [m/s]", "{:.3f}"),
     ("max_ee_speed_near_robot", "v_EE near robot [m/s]", "{:.3f}"),

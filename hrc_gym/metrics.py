@@ -38,7 +38,7 @@ METRIC_FIELDS: tuple[str, ...] = (
     "cost_robot_steps", "cost_human_steps", "cost_robot_rate", "cost_human_rate",
     "worst_violation_robot", "worst_violation_human", "peak_contact_force_robot",
     "peak_contact_force_human", "min_h",
-    "relaxed_steps", "fallback_steps", "tracking_rmse", "time_stopped_near",
+    "relaxed_steps", "fallback_steps", "recovering_steps", "unflagged_robot_steps", "tracking_rmse", "time_stopped_near",
     "max_ee_speed_near", "max_ee_speed_near_robot", "time_to_contact", "guiding_error", "handover_success",
     "completion_time", "filter_time_p50", "filter_time_p99", "episode_return", "steps",
 )
@@ -154,6 +154,8 @@ def episode_metrics(record: dict, v_tol: float = 0.01, near: float = 0.2,
     | ``min_h`` | ``min_{t,i} barrier_h`` (NaN if absent) | - |
     | ``relaxed_steps`` | ``#{t: filter_status == "relaxed"}`` (0 if absent) | steps |
     | ``fallback_steps`` | ``#{t: filter_status == "fallback"}`` (0 if absent) | steps |
+    | ``recovering_steps`` | ``#{t: filter_status == "recovering"}``: solved, but the state was already outside the filter's own safe set (0 if absent) | steps |
+    | ``unflagged_robot_steps`` | ``#{t: cost_robot == 1 and filter_status == "optimal"}``: robot-caused violations in steps the filter called ``optimal`` — the number a safety filter must keep at 0 (0 if absent) | steps |
     | ``tracking_rmse`` | ``sqrt(mean_t ‖ee_pos - p_d‖²)`` over steps with ``hand_holding`` False (all steps if the key is absent) | m |
     | ``time_stopped_near`` | ``dt · #{t: min_i distances < near and ‖ee_vel‖ < stop_speed}`` | s |
     | ``max_ee_speed_near`` | ``max ‖ee_vel‖`` over steps with ``min_i distances < near`` (NaN if none) | m/s |
@@ -213,6 +215,11 @@ def episode_metrics(record: dict, v_tol: float = 0.01, near: float = 0.2,
     status = S.get("filter_status", np.array([], dtype=str))
     m["relaxed_steps"] = float(np.sum(status == "relaxed"))
     m["fallback_steps"] = float(np.sum(status == "fallback"))
+    m["recovering_steps"] = float(np.sum(status == "recovering"))
+    if "cost_robot" in S and status.size == len(S["cost_robot"]):
+        m["unflagged_robot_steps"] = float(np.sum((np.asarray(S["cost_robot"], dtype=float) > 0) & (status == "optimal")))
+    else:
+        m["unflagged_robot_steps"] = 0.0
 
     if "ee_pos" in S and "p_d" in S:
         err2 = np.sum((np.asarray(S["ee_pos"]) - np.asarray(S["p_d"])) ** 2, axis=1)

@@ -8,6 +8,7 @@ kwargs), so ``env.spec.to_json()`` round-trips.
 from __future__ import annotations
 
 import importlib
+import math
 import inspect
 from collections.abc import Mapping
 
@@ -94,6 +95,10 @@ def make_scenario(
                              "human tracker: give one (HumanTracker(latency_steps=..., position_noise=...))")
         from hrc_gym.wrappers import HumanTracker
 
+        if isinstance(sensing_latency, bool) or int(sensing_latency) != sensing_latency or sensing_latency < 0:
+            raise ValueError(f"sensing_latency must be a non-negative integer (control steps), got {sensing_latency!r}")
+        if isinstance(sensing_noise, bool) or not (float(sensing_noise) >= 0.0 and math.isfinite(float(sensing_noise))):
+            raise ValueError(f"sensing_noise must be a finite float >= 0 (m), got {sensing_noise!r}")
         tracker = HumanTracker(latency_steps=sensing_latency, position_noise=sensing_noise,
                                dt=kwargs.get("control_dt", 0.01))  # compensated (tracker.py)
         filter_kwargs = {**(filter_kwargs if isinstance(filter_kwargs, Mapping) else {}), "tracker": tracker}

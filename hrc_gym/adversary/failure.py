@@ -44,7 +44,7 @@ LABELS = ("fault", "limit", "baseline", "fixed")
 SOURCES = ("search", "adversary", "bench")
 OUTCOME_KEYS = ("first_robot_violation_step", "robot_violation_steps", "peak_force_ratio", "statuses",
                 "violation_statuses")
-FLAGGED = ("relaxed", "fallback")  # statuses by which a filter says it could not keep the safety rows
+FLAGGED = ("relaxed", "fallback", "recovering")  # statuses by which a filter says it could not keep the safety rows
 FLAG_WINDOW = 10  # steps (0.1 s): a flag this recent explains a violation (label_for)
 _REQUIRED = ("version", "env_id", "seed", "safety_filter", "filter_kwargs", "env_kwargs", "max_steps", "hand",
              "outcome", "label", "note", "source")

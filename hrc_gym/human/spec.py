@@ -71,7 +71,7 @@ def make_behaviour(spec: BehaviourSpec) -> HumanBehaviour:
         return spec
     if isinstance(spec, str):
         return _build(spec, {})
-    if isinstance(spec, tuple):
+    if isinstance(spec, (tuple, list)):  # a list: the tuple after a JSON round trip (env.spec.to_json)
         if len(spec) != 2 or not isinstance(spec[1], Mapping):
             raise TypeError(f"a tuple behaviour spec must be (name, params_dict), got {spec!r}")
         return _build(spec[0], spec[1])

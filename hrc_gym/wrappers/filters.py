@@ -23,7 +23,7 @@ def _region(body_region: str | BodyRegion | None, env_region: BodyRegion | None)
     region = body_region if isinstance(body_region, BodyRegion) else get_region(body_region)
     if env_region is not None and region != env_region:
         raise ValueError(f"body_region={body_region!r} of the filter differs from the env's body region "
-                         f"{env_region.name!r} (F_c {env_region.F_c} N vs {region.F_c} N): give body_region= "
+                         f"{env_region.name!r} (F_c {region.F_c} N vs the env's {env_region.F_c} N): give body_region= "
                          "once, to the env (gym.make passes it on to the filter)")
     return region
 

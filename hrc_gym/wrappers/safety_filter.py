@@ -47,6 +47,13 @@ cannot all hold although the human-safety rows alone could (the paper's Remark 2
 and, e.g., the table trap the robot), ``filter_trapped`` is True and ``filter_trapped_rows``
 names the violated human rows and the active hard rows.
 
+``"recovering"``: the QP was solved (every row holds for the returned torque), but the state
+it was solved at is already outside the filter's own safe set: some row's ``h_i < -0.01`` m/s
+(``RECOVER_TOL``; the monitor's hold tolerance). The rows then only drive ``h_i`` back at rate
+``λ``; the guarantee ``h_i >= 0`` does not hold on such a step, and the filter says so instead
+of ``"optimal"`` (seen with a latency-inflated hand sphere crossing into the steep in-contact
+boundary within one 10 ms step, and after a relaxed stretch).
+
 ``info`` gains, every step: ``filter``, ``filter_status``, ``filter_stage`` (where the torque
 came from: ``"hint"`` = the nominal torque, no row active; ``"warm"`` = the last solution's
 active set, ``"corrected"`` = up to four corrections of it, each certified by its KKT
@@ -85,6 +92,7 @@ OBJECTIVES = ("auto", "paper", "task", "joint")
 ACTIVE_TOL = 1e-6
 BARRIER_FIELDS = ("h", "d", "v", "v_bar", "v_limit", "ee_speed")
 BRAKE_GAIN = 10.0
+RECOVER_TOL = 0.01  # m/s: a safety row's own h below -RECOVER_TOL at this state -> "recovering"
 TASK_RHO = 1e-6  # regulariser of the "task" objective
 
 
@@ -251,13 +259,17 @@ class SafetyFilter(gym.Wrapper):
             # "task"/"joint"; for "paper" it is the controller's eq. (33) optimum): stage 0 hint.
             res = self.qp.solve(prob, fallback=lambda: self._brake(ctx), hint=tau_c)
         t3 = time.perf_counter()
+        status = res.status
+        h = rows.info.get("h")
+        if status == "optimal" and h is not None and h.size and float(h.min()) < -RECOVER_TOL:
+            status = "recovering"  # the state is outside the filter's own safe set (module docstring)
         trapped = self._trapped(prob, res, labels, rows.m) if res.status == "relaxed" and hard.m else ()
         self.last_problem, self.last_result = prob, res
         tau = res.x
         dtau = tau - tau_nom
         fields = {
             "filter": self.name,
-            "filter_status": res.status,
+            "filter_status": status,
             "filter_stage": res.stage,
             "filter_objective": mode,
             "filter_slack": float(res.slack.max()) if res.slack.size else 0.0,

@@ -139,3 +139,18 @@ def test_make_vec_and_subproc_with_filters():
     obs, r, term, trunc, info = venv.step(np.zeros((2, 6)))
     assert obs.shape == (2, 42) and info["filter_status"].shape == (2,)
     venv.close()
+
+
+def test_spec_json_round_trip_with_a_behaviour_tuple():
+    from gymnasium.envs.registration import EnvSpec
+
+    spec = gym.make("hrc_gym/Track-v0", human=("approach", {"link": "forearm"})).spec
+    env = gym.make(EnvSpec.from_json(spec.to_json()))
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+
+
+@pytest.mark.parametrize("bad", [-1, True, 1.5])
+def test_sensing_latency_is_checked_by_its_own_name(bad):
+    with pytest.raises(ValueError, match="sensing_latency"):
+        gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", sensing_latency=bad)

@@ -78,3 +78,9 @@ def test_constructors_keyword_only_with_immutable_defaults(cls):
         assert p.kind is p.KEYWORD_ONLY, (cls.name, p.name)
         assert p.default is not p.empty, (cls.name, p.name)
         assert not isinstance(p.default, (list, dict, set, np.ndarray)), (cls.name, p.name)
+
+
+def test_a_list_spec_is_the_tuple_after_a_json_round_trip():
+    from hrc_gym.human import make_behaviour
+    b = make_behaviour(["approach", {"link": "forearm", "speed": 0.3}])
+    assert b.name == "approach"

@@ -68,8 +68,10 @@ def test_fast_approaching_hand_activates_tvzcbf_rows_and_changes_tau():
     k = list(ROBOT.capsule_names).index("wrist_2")
     assert info["barrier_h"].shape == (len(ROBOT.capsule_names),)
     assert info["barrier_v"][k] < 0  # approaching
-    # the returned torque satisfies the rows (or the QP said it relaxed them)
-    assert info["filter_status"] in ("optimal", "relaxed")
+    # the returned torque satisfies the rows (or the QP said it relaxed them); the state starts
+    # outside the safe set (v = -1.5 m/s < v̄), so the step is flagged, never "optimal"
+    assert info["barrier_h"][k] < -0.01
+    assert info["filter_status"] in ("recovering", "relaxed")
 
 
 def test_registry_and_bad_names():
