@@ -2,7 +2,8 @@
      Collision bits: 1 = robot capsules (only meet the hand through the explicit <pair>s below),
      2 = objects (finger pads, blocks, table). The hand has contype=conaffinity=0 so that its
      contacts with the robot come only from the pairs, whose solref the env sets every step to
-     the body region's physical stiffness k (see hrc_gym/envs/contact_model.py). -->
+     the body region's physical stiffness k, and whose solimp it sets to impedance 0.01 so that
+     the contact is a spring F = k delta under a sustained push too (see hrc_gym/envs/contact_model.py). -->
 <mujoco model="hrc_scene">
   <include file="ur5e.xml"/>
   <option timestep="0.002" integrator="implicitfast" cone="elliptic"/>

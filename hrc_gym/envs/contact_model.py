@@ -1,17 +1,32 @@
 """HandContactModel: physical hand-robot contact and the force/torque measurement.
 
 Contact law. The hand (a body region of stiffness ``k``, paper eq. (7)) meets each
-robot link capsule through an explicit MuJoCo contact pair. MuJoCo's direct
-``solref = (-stiffness, -damping)`` form is *mass-normalised*: with impedance ``d``
-(``solimp``) a contact of constraint-space inverse inertia ``A`` produces the force
-``f = d k_mj r / A`` at penetration ``r``. So before every physics step the pair
-nearest to contact gets ``k_mj = k A / d`` with ``A = 1/m_h + 1/m_r``, where
-``m_r = (n^T J M^-1 J^T n)^-1`` is the robot's effective mass at the contact point
-along the normal (ISO/TS 15066 eq. A.4, from MuJoCo's own factorised ``M``). The
-pair then behaves as a physical spring of ``k`` N/m between two effective masses,
-so a free impact at speed ``v`` peaks at ``F = v sqrt(m_e k)`` (eq. 7; tested in
-``tests/envs/test_contact_model.py``). A damping ratio ``zeta`` (default 0: the
-ISO/TS 15066 model is elastic) can be added.
+robot link capsule through an explicit MuJoCo contact pair, made a physical spring
+``F = k δ (+ c δ̇)`` both in a free impact and under a sustained push.
+
+MuJoCo's frictionless contact row solves ``f = (a_ref - a_0) / (A + R)`` with ``A`` the
+pair's constraint-space inverse inertia (``1/m_h + 1/m_r``, ``m_r = (n^T J M^-1 J^T n)^-1``
+the robot's effective mass at the contact point along the normal, ISO/TS 15066 eq. A.4,
+from MuJoCo's own factorised ``M``), ``a_0`` the relative acceleration the pair would have
+without the contact (the robot's commanded push, the hand drive), ``R = (1 - d)/d · D``
+(impedance ``d`` of ``solimp``, ``D`` MuJoCo's diagonal approximation of ``A`` from
+``body_invweight0``), and, for the direct ``solref = (-k_mj, -b_mj)``,
+``a_ref = -(b_mj δ̇ + k_mj δ)/d`` (``d_min = d_max = d``). So the force is
+
+    f = (k_mj δ + b_mj δ̇ + d a_0) / (d A + (1 - d) D).
+
+With ``k_mj = k (d A + (1 - d) D)`` and ``b_mj = c (d A + (1 - d) D)``, ``c = 2 ζ sqrt(k m_e)``,
+``f = k δ + c δ̇ + d a_0 / (d A + (1 - d) D)``: the last term is the part of the push the
+contact transmits *rigidly*. With MuJoCo's default ``d ≈ 0.99`` it dominates (measured: a
+link pushing on a drive-held hand, ``f / k δ`` up to ~250, so bounding the penetration did
+not bound the force); :data:`IMPEDANCE` ``= 0.01`` makes it ~1% of a rigid contact's
+(measured ``f / k δ`` = 0.81-1.32, median 1.01 over the same pushes, the spread is the
+damping). Every step the pair nearest to contact gets these ``k_mj, b_mj``; a free impact
+at speed ``v`` peaks at ``F = v sqrt(m_e k)`` (eq. 7), ``1/m_e = A``. Tested in
+``tests/envs/test_contact_model.py`` (free impact per region and link, sustained push).
+The spring's period ``2π / sqrt(k A)`` (~46 ms for the hand on the forearm) is many physics
+steps (2 ms), so the symplectic integration is stable. A damping ratio ``zeta`` (the env's
+``contact_damping_ratio``; 0: the ISO/TS 15066 model is elastic) adds ``c``.
 
 Measurement. ``measure`` returns the normal contact force per capsule (N), the
 points and forces of the contacts, and the wrench the hand applies at the
@@ -27,6 +42,7 @@ import numpy as np
 from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.safety.kernels import pair_kinematics
 
+IMPEDANCE = 0.01  # solimp d of every hand pair (module docstring: a spring, not a rigid contact)
 NEAR_CONTACT = 0.08  # m: pairs closer than this at the start of a control step are "near":
 # their solref is refreshed every physics step and their contacts measured. 8 cm covers a
 # 2 m/s hand meeting a 2 m/s link within one 10 ms control step with a 4 cm margin.
@@ -53,7 +69,11 @@ class HandContactModel:
         self.m_h = float(model.body_subtreemass[index.hand_body])
         self.r_h = float(model.geom_size[index.hand_geom, 0])
         self._r_h = np.full(len(index.capsule_geoms), self.r_h)
+        model.pair_solimp[index.capsule_pairs, 0] = IMPEDANCE  # d_min = d_max: constant impedance
+        model.pair_solimp[index.capsule_pairs, 1] = IMPEDANCE
         self.impedance = model.pair_solimp[index.capsule_pairs, 0].copy()
+        # D: MuJoCo's diagonal approximation of the pair's inverse inertia (its regulariser R)
+        self._D = model.body_invweight0[index.hand_body, 0] + model.body_invweight0[index.capsule_bodies, 0]
         self._jacp = np.zeros((3, model.nv))
         self._tmp = np.zeros(model.nv)
         self._f6 = np.zeros(6)
@@ -71,8 +91,9 @@ class HandContactModel:
     def _set_pair(self, k: int, m_r: float) -> None:
         A = 1.0 / self.m_h + (0.0 if not np.isfinite(m_r) else 1.0 / m_r)
         d = self.impedance[k]
-        k_mj = self.k * A / d
-        b_mj = 2.0 * self.zeta * np.sqrt(k_mj * d) / d
+        Ae = d * A + (1.0 - d) * self._D[k]
+        k_mj = self.k * Ae
+        b_mj = 2.0 * self.zeta * np.sqrt(self.k / A) * Ae
         self.model.pair_solref[self.ix.capsule_pairs[k]] = (-k_mj, -b_mj)
 
     def closest_points(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

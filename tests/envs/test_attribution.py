@@ -141,7 +141,9 @@ def test_slow_pushing_into_a_still_hand_above_the_limit_is_the_robots():
     def push(i, s, q0):  # hold the EE in x and z, push along +y with a force growing 0.5 N/step
         nonlocal ee0
         ee0 = s.ee_pos.copy() if ee0 is None else ee0
-        hold = s.M @ _ee_pd(s, ee0, kp=100.0, kd=20.0, axes=(0, 2))
+        # stiff enough across the push that the (frictionless, soft) contact does not let the
+        # gripper slide off the sphere before F_c
+        hold = s.M @ _ee_pd(s, ee0, kp=400.0, kd=40.0, axes=(0, 2))
         return s.bias + hold + s.J_v.T @ np.array([0.0, 0.5 * i, 0.0])
 
     infos = _run(("still", {"position": p_h}), 500, push, hand_start=p_h, drive=drive)
@@ -150,6 +152,9 @@ def test_slow_pushing_into_a_still_hand_above_the_limit_is_the_robots():
     slow = infos[first - 20:first + 1]  # the last 0.2 s of the push, up to the limit
     assert all(i["contact_force"] > 0 for i in slow)  # in contact all along
     assert max(abs(i["approach_velocity_robot"][g]) for i in slow) < 0.1  # creeping: inside v̄
-    assert max(i["violation_robot"] for i in slow) == 0.0  # the velocity criterion sees nothing
+    # the velocity criterion sees nothing until the penetration passes the in-contact bound
+    # (δ_max = 0.8 F_c / k: with F = k δ, at 0.8 F_c)
+    below = [i["violation_robot"] for i in infos[:first] if 0.0 < i["contact_force"] < 0.8 * F_C]
+    assert len(below) > 50 and max(below) == 0.0
     assert infos[first]["cost_robot"] == 1.0 and infos[first]["cost_human"] == 0.0
     assert infos[first]["contact_force_robot"] == infos[first]["contact_force"]

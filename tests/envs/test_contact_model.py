@@ -101,3 +101,39 @@ def test_static_push_on_gripper_is_reported_as_F_h():
     # Static balance of the hand: what it pushes on the robot (F_h) = its drive force.
     f_drive = env.drive.force(info["hand_pos"], info["hand_vel"], env._cmd)
     np.testing.assert_allclose(F_h, f_drive, rtol=0.1, atol=1.0)
+
+
+@pytest.mark.parametrize("capsule", ["upper_arm"])
+def test_sustained_push_force_is_k_times_penetration(capsule):
+    """A link pushing on a drive-held hand: the force is the spring's ``k δ``, not the robot's
+    push transmitted rigidly (impedance 0.99 measured F / kδ up to ~250 while pushing)."""
+    env = TrackEnv(human="still", reset_noise_scale=0.0, hand_start_noise=0.0)
+    env.reset(seed=0)
+    m, d, ix = env.model, env.data, env.ix
+    kc = env.capsule_names.index(capsule)
+    robot = RobotModel()
+    s = robot.compute(d.qpos[ix.arm_qpos], np.zeros(6), d.qpos[ix.finger_qpos], None)
+    p = 0.5 * (s.cap_pos[kc, 0] + s.cap_pos[kc, 1])
+    J = 0.5 * (s.cap_jac[kc, 0] + s.cap_jac[kc, 1])
+    j = int(np.argmax(np.linalg.norm(J[:, :3], axis=0)))
+    u = J[:, j] / np.linalg.norm(J[:, j])
+    env.hand_start = p + u * (ix.capsule_radii[kc] + env.contact.r_h + 0.005)
+    _, info = env.reset(seed=0)
+    ratios, forces = [], []
+    for i in range(60):
+        s = robot.compute(info["q"], info["qd"], info["q_fingers"], info["qd_fingers"])
+        tau = s.bias - 5.0 * s.M @ info["qd"]
+        tau[j] += 40.0 * (i / 20.0 if i < 20 else 1.0)  # ramp up a steady push along u
+        _, _, _, _, info = env.step(np.clip(tau, -env.tau_max, env.tau_max))
+        for c in range(d.ncon):
+            con = d.contact[c]
+            if ix.hand_geom in (con.geom[0], con.geom[1]) and ix.geom_to_capsule.get(
+                    int(con.geom[0] if con.geom[1] == ix.hand_geom else con.geom[1])) == kc:
+                f6 = np.zeros(6)
+                mujoco.mj_contactForce(m, d, c, f6)
+                if f6[0] > 20.0:
+                    forces.append(f6[0])
+                    ratios.append(f6[0] / (-con.dist * env.region.k))
+    env.close()
+    assert len(ratios) >= 20 and max(forces) > 60.0, (len(ratios), max(forces, default=0.0))
+    assert 0.9 < min(ratios) and max(ratios) < 1.1, (min(ratios), max(ratios))

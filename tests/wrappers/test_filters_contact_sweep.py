@@ -3,7 +3,10 @@
 5 positions along each link x 2 sides x 2 heights (:mod:`tests.wrappers.contact_sweep`; a
 placement is skipped where the point barely moves or the hand would start in the table or
 touching another link). The guarantee asked for: no contact above the limit in a step the
-filter reports ``optimal``.
+filter reports ``optimal``. It holds since the hand-link contact is a spring under a sustained
+push too (``F = k δ``, :mod:`hrc_gym.envs.contact_model`): before (impedance 0.99, the push
+transmitted almost rigidly) 10 of 48 cases, all on the upper arm, reached up to 1.66 F_c in
+optimal steps although the penetration bound held.
 """
 import numpy as np
 import pytest
@@ -36,16 +39,15 @@ def test_the_sweep_reaches_the_hands(sweep):
     assert len(sweep) >= 40 and all(s["contact_steps"] > 0 for s in sweep)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "open: the upper arm, driven at 0.3 m/s into a drive-held hand, still meets it above F_c in "
-    "optimal steps (8 of 48 cases, up to 1.80 F_c; paper's boundary: 33 of 48, 2.02 F_c). The "
-    "contact (~10 ms) is as fast as the 100 Hz control: after a relaxed braking step the steep "
-    "in-contact boundary credits the separating velocity and lets the nominal push back in, and "
-    "MuJoCo's contact (impedance 0.99) transmits that push almost rigidly; the shoulder and most "
-    "forearm placements are also skipped by the driver"))
 def test_no_optimal_step_contact_above_the_limit_beside_every_link(sweep):
-    assert {s["cap"] for s in sweep} == set(names.CAPSULES)
     assert max(s["max_ratio_optimal"] for s in sweep) <= 1.0
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "open: the driver skips every shoulder placement (the first three joints barely move its "
+    "points, or the hand would start in the table) and most forearm ones"))
+def test_the_sweep_covers_every_link(sweep):
+    assert {s["cap"] for s in sweep} == set(names.CAPSULES)
 
 
 def test_the_proposed_boundary_beats_the_papers_on_the_wrists_and_forearm():
