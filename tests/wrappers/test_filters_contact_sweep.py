@@ -17,14 +17,14 @@ from tests.wrappers.contact_sweep import run, summary
 POSITIONS = (0.1, 0.3, 0.5, 0.7, 0.9)
 
 
-def _sweep(capsules, **filter_kwargs):
+def _sweep(capsules, speed=0.3, region="hand", **filter_kwargs):
     out = []
     for cap in capsules:
         k = names.CAPSULES.index(cap)
         for t in POSITIONS:
             for side in (1, -1):
                 for height in (-0.02, 0.02):
-                    infos = run(k, t, side, height, **filter_kwargs)
+                    infos = run(k, t, side, height, speed=speed, region=region, **filter_kwargs)
                     if infos is not None:
                         out.append({"cap": cap, **summary(infos)})
     return out
@@ -40,6 +40,16 @@ def test_the_sweep_reaches_the_hands(sweep):
 
 
 def test_no_optimal_step_contact_above_the_limit_beside_every_link(sweep):
+    assert max(s["max_ratio_optimal"] for s in sweep) <= 1.0
+
+
+@pytest.mark.parametrize("region, speed", [("skull_forehead", 0.3), ("hand", 0.5)])
+def test_no_optimal_step_contact_above_the_limit_stiffer_region_faster_link(region, speed):
+    """The upper arm (the link that failed with the rigid contact: 1.38 F_c for the forehead, 1.44
+    F_c at 0.5 m/s) against the stiffest region (k = 150 kN/m) and a faster link."""
+    sweep = _sweep(("upper_arm",), speed=speed, region=region)
+    # the forehead's stricter boundary stops 2 of the 20 placements before contact
+    assert len(sweep) == 20 and sum(s["contact_steps"] > 0 for s in sweep) >= 15
     assert max(s["max_ratio_optimal"] for s in sweep) <= 1.0
 
 
