@@ -17,9 +17,9 @@ without the contact (the robot's commanded push, the hand drive), ``R = (1 - d)/
 
 With ``k_mj = k (d A + (1 - d) D)`` and ``b_mj = c (d A + (1 - d) D)``, ``c = 2 ζ sqrt(k m_e)``,
 ``f = k δ + c δ̇ + d a_0 / (d A + (1 - d) D)``: the last term is the part of the push the
-contact transmits *rigidly*. With MuJoCo's default ``d ≈ 0.99`` it dominates (measured: a
-link pushing on a drive-held hand, ``f / k δ`` up to ~250, so bounding the penetration did
-not bound the force); :data:`IMPEDANCE` ``= 0.01`` makes it ~1% of a rigid contact's
+contact transmits *rigidly*. With MuJoCo's default ``d ≈ 0.99`` it dominates (measured: the
+upper arm pushing on a drive-held hand, this term was a median 41-87% of the force, ``f / k δ``
+up to ~250, so bounding the penetration did not bound the force; at ``d = 0.01``: 1-3%); :data:`IMPEDANCE` ``= 0.01`` makes it ~1% of a rigid contact's
 (measured ``f / k δ`` = 0.81-1.32, median 1.01 over the same pushes, the spread is the
 damping). Every step the pair nearest to contact gets these ``k_mj, b_mj``; a free impact
 at speed ``v`` peaks at ``F = v sqrt(m_e k)`` (eq. 7), ``1/m_e = A``. Tested in
