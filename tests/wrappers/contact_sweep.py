@@ -83,7 +83,8 @@ def run(k, t, side, height, *, speed=0.3, steps=80, region="hand", env_kwargs=No
 
 
 def summary(infos) -> dict:
-    """Peak force ratio over all / over optimal steps, contact and non-optimal step counts."""
+    """Peak force ratio over all / over optimal steps, contact and non-optimal step counts, and
+    the (robot-caused) cost steps among the optimal ones."""
     opt = [i for i in infos if i["filter_status"] == "optimal"]
     return {
         "max_ratio": max(i["force_ratio"] for i in infos),
@@ -92,4 +93,5 @@ def summary(infos) -> dict:
         "contact_steps": sum(i["contact_force"] > 0 for i in infos),
         "non_optimal": len(infos) - len(opt),
         "cost_optimal": sum(i["cost"] for i in opt),
+        "cost_robot_optimal": sum(i["cost_robot"] for i in opt),
     }

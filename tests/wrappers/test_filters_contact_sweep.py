@@ -43,6 +43,17 @@ def test_no_optimal_step_contact_above_the_limit_beside_every_link(sweep):
     assert max(s["max_ratio_optimal"] for s in sweep) <= 1.0
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "open: 6 single steps (upper arm, 0.3 m/s) start inside the safe set (h = +0.003..0.005 m/s) and "
+    "end 1.6-1.7 mm deep, past the in-contact boundary's delta_max = 1.49 mm, with the link's own "
+    "approach 0.017-0.037 m/s beyond v_bar: the steep in-contact boundary (~3400 1/s at delta_max) "
+    "is not tracked by a 100 Hz zero-order hold; the force stays at 0.79-0.82 F_c (below the limit)"))
+def test_no_robot_caused_cost_in_an_optimal_step_beside_every_link(sweep):
+    # a state outside the filter's own safe set is "recovering", never "optimal"; what is left
+    # is the sampled-data gap inside one step
+    assert sum(s["cost_robot_optimal"] for s in sweep) == 0
+
+
 @pytest.mark.parametrize("region, speed", [("skull_forehead", 0.3), ("hand", 0.5)])
 def test_no_optimal_step_contact_above_the_limit_stiffer_region_faster_link(region, speed):
     """The upper arm (the link that failed with the rigid contact: 1.38 F_c for the forehead, 1.44
