@@ -16,6 +16,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from hrc_gym.cli_types import int_at_least, positive_float, scenario
+
 import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -45,40 +47,6 @@ def _version() -> str:
         import hrc_gym
 
         return hrc_gym.__version__
-
-
-def _int_at_least(low: int):
-    def parse(text: str) -> int:
-        try:
-            val = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
-        if val < low:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {val}")
-        return val
-
-    parse.__name__ = f"integer >= {low}"
-    return parse
-
-
-def _positive_float(text: str) -> float:
-    try:
-        val = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
-    if not (np.isfinite(val) and val > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
-    return val
-
-
-def _scenario(text: str) -> str:
-    from hrc_gym import bench
-    from hrc_gym.errors import UnknownNameError
-
-    try:
-        return bench.resolve_scenario(text)
-    except UnknownNameError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _writable_dir(path: Path, what: str) -> None:
@@ -222,10 +190,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="hrc-gym", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="{bench,render,demo}")
-    at_least_1, seed = _int_at_least(1), _int_at_least(0)
+    at_least_1, seed = int_at_least(1), int_at_least(0)
     scenarios = ", ".join(SHORT.values())
     b = sub.add_parser("bench", help="scenarios x filters x seeds: metrics table, JSON/CSV, figures")
-    b.add_argument("--scenarios", nargs="+", type=_scenario, default=list(SHORT), help=f"default: all ({scenarios})")
+    b.add_argument("--scenarios", nargs="+", type=scenario, default=list(SHORT), help=f"default: all ({scenarios})")
     b.add_argument("--filters", nargs="+", default=list(DEFAULT_FILTERS), choices=sorted(FILTERS))
     b.add_argument("--seeds", type=at_least_1, default=2, help="seeds 0..N-1 per (scenario, filter) (default 2)")
     b.add_argument("--jobs", type=at_least_1, default=default_jobs(), help="worker processes (default: cores, max 4)")
@@ -235,7 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--failures", default=None, metavar="DIR", help="write a FailureCase JSON per episode with a robot-caused violation")
     b.set_defaults(func=_bench)
     r = sub.add_parser("render", help="an MP4/GIF of one episode (headless, MUJOCO_GL=egl)")
-    r.add_argument("scenario", type=_scenario, help=f"one of {scenarios}")
+    r.add_argument("scenario", type=scenario, help=f"one of {scenarios}")
     r.add_argument("--filter", default="tvzcbf", choices=sorted(FILTERS))
     r.add_argument("--seed", type=seed, default=0)
     r.add_argument("--steps", type=at_least_1, default=None, help="control steps (default: the whole episode)")
@@ -243,7 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(func=_render)
     d = sub.add_parser("demo", help="scripted Track-v0 rollout with a hand-robot contact; writes an image")
     d.add_argument("--link", default=EE_LINK, choices=[*CAPSULES, EE_LINK], help="capsule the hand approaches, or ee (default: ee)")
-    d.add_argument("--speed", type=_positive_float, default=0.3, help="hand approach speed, m/s (default 0.3)")
+    d.add_argument("--speed", type=positive_float, default=0.3, help="hand approach speed, m/s (default 0.3)")
     d.add_argument("--steps", type=at_least_1, default=300, help="control steps of 10 ms (default 300)")
     d.add_argument("--seed", type=seed, default=0)
     d.add_argument("--out", default="results/demo.png", help="image file .png or .jpg (default results/demo.png)")

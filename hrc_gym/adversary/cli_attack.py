@@ -14,21 +14,9 @@ import shlex
 import sys
 from pathlib import Path
 
+from hrc_gym.cli_types import int_at_least
+
 __all__ = ["add_parser", "run"]
-
-
-def _int_at_least(low: int):
-    def parse(text: str) -> int:
-        try:
-            val = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
-        if val < low:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {val}")
-        return val
-
-    parse.__name__ = f"integer >= {low}"
-    return parse
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -39,15 +27,15 @@ def add_parser(sub) -> argparse.ArgumentParser:
     a = sub.add_parser("attack", help="train an adversarial human (SB3) against a filter")
     a.add_argument("--filter", required=True, choices=FILTER_NAMES, help="the robot's safety filter")
     a.add_argument("--scenario", default="approach", choices=sorted(SCENARIO_IDS), help="the robot's task (default approach)")
-    a.add_argument("--steps", type=_int_at_least(1), default=100_000, help="env steps (10 ms each) of training (default 100000)")
-    a.add_argument("--seed", type=_int_at_least(0), default=0)
+    a.add_argument("--steps", type=int_at_least(1), default=100_000, help="env steps (10 ms each) of training (default 100000)")
+    a.add_argument("--seed", type=int_at_least(0), default=0)
     a.add_argument("--out", required=True, help="output folder")
     a.add_argument("--resume", default=None, help="continue from this checkpoint (.zip; needs --trust: it is unpickled)")
     a.add_argument("--trust", action="store_true", help="trust --resume's file: loading an SB3 zip unpickles Python objects")
     a.add_argument("--algo", default="ppo", choices=ALGOS)
-    a.add_argument("--workers", type=_int_at_least(1), default=1, help="parallel envs (SubprocVecEnv for > 1; default 1)")
+    a.add_argument("--workers", type=int_at_least(1), default=1, help="parallel envs (SubprocVecEnv for > 1; default 1)")
     a.add_argument("--limits", default="iso", choices=("iso", "slow"), help="the human's limits: ISO 13855 (1.6 m/s) or slow (0.25 m/s)")
-    a.add_argument("--max-steps", type=_int_at_least(1), default=None, help="episode length, control steps (default: the scenario's)")
+    a.add_argument("--max-steps", type=int_at_least(1), default=None, help="episode length, control steps (default: the scenario's)")
     a.add_argument("--no-progress", action="store_true", help="no progress bar")
     a.set_defaults(func=run)
     return a

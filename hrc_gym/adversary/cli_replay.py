@@ -96,27 +96,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     """Add the ``replay`` and ``evaluate`` subcommands to ``hrc-gym``'s subparsers."""
-    from hrc_gym.bench import DEFAULT_FILTERS, SHORT, resolve_scenario
-    from hrc_gym.errors import UnknownNameError
+    from hrc_gym.bench import DEFAULT_FILTERS, SHORT
+    from hrc_gym.cli_types import int_at_least, scenario
     from hrc_gym.wrappers import FILTERS
-
-    def _int_at_least(low: int):
-        def parse(text: str) -> int:
-            try:
-                val = int(text)
-            except ValueError:
-                val = None
-            if val is None or val < low:
-                raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
-            return val
-
-        return parse
-
-    def _scenario(text: str) -> str:
-        try:
-            return resolve_scenario(text)
-        except UnknownNameError as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from None
 
     r = sub.add_parser("replay", help="re-run a failure case (JSON) bit for bit; exit 0 on match, 1 on mismatch")
     r.add_argument("file", help="a FailureCase JSON file (hrc_gym.adversary.failure)")
@@ -126,12 +108,12 @@ def add_parser(sub) -> None:
     r.set_defaults(func=run_replay)
     e = sub.add_parser("evaluate", help="filters x scenarios against scripted, random, search and learned humans")
     e.add_argument("--filters", nargs="+", default=list(DEFAULT_FILTERS), choices=sorted(FILTERS))
-    e.add_argument("--scenarios", nargs="+", type=_scenario, default=list(SHORT))
-    e.add_argument("--seeds", type=_int_at_least(1), default=3, help="episodes per scripted/random/learned cell")
-    e.add_argument("--budget", type=_int_at_least(1), default=4000, help="env steps per search cell")
+    e.add_argument("--scenarios", nargs="+", type=scenario, default=list(SHORT))
+    e.add_argument("--seeds", type=int_at_least(1), default=3, help="episodes per scripted/random/learned cell")
+    e.add_argument("--budget", type=int_at_least(1), default=4000, help="env steps per search cell")
     e.add_argument("--policy", action="append", metavar="FILTER=PATH", help="a learned adversary (repeatable)")
-    e.add_argument("--jobs", type=_int_at_least(1), default=2)
-    e.add_argument("--seed", type=_int_at_least(0), default=0)
+    e.add_argument("--jobs", type=int_at_least(1), default=2)
+    e.add_argument("--seed", type=int_at_least(0), default=0)
     e.add_argument("--out", default="baselines/results")
     e.add_argument("--figures", default="docs/adversary")
     e.add_argument("--cases", default=None, help="folder to write every failure case found")

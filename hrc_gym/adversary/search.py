@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
@@ -40,28 +40,7 @@ from hrc_gym.validate import as_float
 
 __all__ = ["HumanLimits", "REGIMES", "METHODS", "FAMILIES", "decode", "search", "episode_result", "run_attack"]
 
-try:  # H6a's definition once it is on main (the lead reconciles)
-    from hrc_gym.adversary.limits import HumanLimits  # type: ignore[import-not-found]
-except ImportError:
-    @dataclass(frozen=True)
-    class HumanLimits:  # type: ignore[no-redef]
-        """Bounds of a plausible human hand (a local copy of H6a's ``adversary/limits.py``
-        until it is merged; same fields). ``v_max``: ISO 13855's hand/arm approach speed
-        K = 1600 mm/s. ``a_max``: a fast human reaching movement's peak hand acceleration
-        (~10 m/s²; min-jerk reaches of 0.3-0.5 m in 0.3-0.4 s, Flash & Hogan 1985).
-        ``workspace_low``/``_high``: the box the hand centre stays in (m, world frame);
-        ``table_clearance``: the hand sphere's lowest point above the table top (z = 0)."""
-
-        v_max: float = 1.6
-        a_max: float = 10.0
-        workspace_low: tuple[float, float, float] = (-0.2, -0.8, 0.0)
-        workspace_high: tuple[float, float, float] = (0.9, 0.8, 0.9)
-        table_clearance: float = 0.02
-
-        @classmethod
-        def slow(cls) -> HumanLimits:
-            """Within the paper's assumptions: a cooperative hand, <= 0.25 m/s, <= 1 m/s²."""
-            return cls(v_max=0.25, a_max=1.0)
+from hrc_gym.adversary.limits import HumanLimits  # the same bounds as HumanAdversary-v0
 
 REGIMES = ("slow", "iso")
 METHODS = ("random", "cem")
