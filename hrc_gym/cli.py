@@ -121,7 +121,7 @@ def _render(args: argparse.Namespace) -> int:
     _, metrics, frames = bench.run_episode(env_id, args.filter, args.seed, max_steps=args.steps, render=True, progress=True)
     fps = 25  # every 4th 10 ms control step: real time
     if out.suffix.lower() == ".gif":
-        kwargs = {"duration": 1.0 / fps, "loop": 0}
+        kwargs = {"duration": 1000.0 / fps, "loop": 0}  # ms per frame (the pillow GIF writer)
     else:
         kwargs = {"fps": fps, "macro_block_size": 8}
     with imageio.get_writer(out, **kwargs) as writer:

@@ -36,6 +36,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     a.add_argument("--workers", type=int_at_least(1), default=1, help="parallel envs (SubprocVecEnv for > 1; default 1)")
     a.add_argument("--limits", default="iso", choices=("iso", "slow"), help="the human's limits: ISO 13855 (1.6 m/s) or slow (0.25 m/s)")
     a.add_argument("--max-steps", type=int_at_least(1), default=None, help="episode length, control steps (default: the scenario's)")
+    a.add_argument("--checkpoint-every", type=int_at_least(1), default=20_000,
+                   help="env steps between checkpoints and evaluations (default 20000; <= --steps to get one)")
     a.add_argument("--no-progress", action="store_true", help="no progress bar")
     a.set_defaults(func=run)
     return a
@@ -47,18 +49,19 @@ def run(args: argparse.Namespace) -> int:
     from hrc_gym.adversary.trust import resolve_policy
 
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"argument --out: {str(out)!r} is a file, not a folder")
     if args.resume is not None:
         try:
-            resolve_policy(args.resume, trusted=args.trust)  # refuses an untrusted file (UntrustedPolicyError)
+            resolve_policy(args.resume, trusted=args.trust)  # refused before --out is created
         except FileNotFoundError as exc:
             raise ValueError(f"argument --resume: {exc}") from None
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"argument --out: {str(out)!r} is a file, not a folder")
     limits = HumanLimits() if args.limits == "iso" else HumanLimits.slow()
     command = "hrc-gym " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["attack"] else ""
     rec = train(args.filter, args.scenario, args.steps, args.seed, out, algo=args.algo, workers=args.workers,
                 resume=args.resume, trusted=args.trust, limits=limits, max_steps=args.max_steps,
-                progress_bar=not args.no_progress,
+                progress_bar=not args.no_progress, checkpoint_every=args.checkpoint_every,
+                eval_every=args.checkpoint_every,
                 command=command or f"hrc-gym attack --filter {args.filter} --scenario {args.scenario} "
                                    f"--steps {args.steps} --seed {args.seed} --out {args.out} --workers {args.workers}")
     ev = rec["final_eval"]

@@ -49,7 +49,7 @@ def run_replay(args: argparse.Namespace) -> int:
         import imageio.v2 as imageio
 
         video.parent.mkdir(parents=True, exist_ok=True)
-        kwargs = {"duration": 0.04, "loop": 0} if video.suffix.lower() == ".gif" else {"fps": 25, "macro_block_size": 8}
+        kwargs = {"duration": 40, "loop": 0} if video.suffix.lower() == ".gif" else {"fps": 25, "macro_block_size": 8}
         with imageio.get_writer(video, **kwargs) as writer:
             for frame in result.frames:
                 writer.append_data(frame)
@@ -62,16 +62,26 @@ def run_replay(args: argparse.Namespace) -> int:
     return 0 if result.match else 1
 
 
+FILTER_NAMES = ("tvzcbf", "ssm", "none")
+
+
 def run_evaluate(args: argparse.Namespace) -> int:
     from hrc_gym.adversary.evaluate import evaluate, format_markdown, write_figures, write_results
 
     pairs = [p.split("=", 1) for p in args.policy or []]
     if any(len(p) != 2 or p[0] not in args.filters and p[0] not in ("tvzcbf", "ssm", "none") for p in pairs):
         raise ValueError(f"argument --policy: expected FILTER=PATH with FILTER one of tvzcbf, ssm, none; got {args.policy}")
-    policies = dict(pairs)
-    for k, path in policies.items():
-        if not Path(path).is_file():
-            raise ValueError(f"argument --policy: {path!r} (for filter {k}) is not a file")
+    from hrc_gym.adversary.trust import committed_policies, resolve_policy
+
+    if not pairs and not args.no_learned:  # default: the committed adversaries, one per filter they were trained on
+        pairs = [[name.split("_", 1)[0], name] for name in committed_policies() if name.split("_", 1)[0] in FILTER_NAMES]
+    policies = {}
+    for k, path in pairs:  # checked before any work: a committed name, or a file (with --trust)
+        try:
+            resolved = resolve_policy(path, trusted=args.trust)
+        except (FileNotFoundError, ValueError) as exc:
+            raise ValueError(f"argument --policy: {exc}") from None
+        policies[k] = {"path": str(resolved), "trusted": True} if args.trust else str(path)
     from hrc_gym.adversary.evaluate import _policy_available
 
     if policies and not _policy_available():
@@ -81,7 +91,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
                                      policies=policies, jobs=args.jobs, seed=args.seed)
     out = Path(args.out)
     meta = {"filters": args.filters, "scenarios": args.scenarios, "seeds": args.seeds, "budget": args.budget,
-            "policies": policies, "jobs": args.jobs, "seed": args.seed}
+            "policies": {k: (v["path"] if isinstance(v, dict) else v) for k, v in policies.items()}, "jobs": args.jobs, "seed": args.seed}
     write_results(rows, episodes, cases, out / "adversary_eval.json", out / "adversary_eval.md", meta)
     print(format_markdown(rows))
     if not args.no_figures:
@@ -111,7 +121,12 @@ def add_parser(sub) -> None:
     e.add_argument("--scenarios", nargs="+", type=scenario, default=list(SHORT))
     e.add_argument("--seeds", type=int_at_least(1), default=3, help="episodes per scripted/random/learned cell")
     e.add_argument("--budget", type=int_at_least(1), default=4000, help="env steps per search cell")
-    e.add_argument("--policy", action="append", metavar="FILTER=PATH", help="a learned adversary (repeatable)")
+    e.add_argument("--policy", action="append", metavar="FILTER=PATH",
+                   help="a learned adversary trained against FILTER: a committed name (e.g. tvzcbf_approach) or a "
+                        "file (with --trust; repeatable). Default: every committed adversary")
+    e.add_argument("--trust", action="store_true", help="load --policy files outside the committed ones (SB3 zips "
+                                                        "unpickle Python objects: only for files you trust)")
+    e.add_argument("--no-learned", action="store_true", help="no learned adversaries (the default uses the committed ones)")
     e.add_argument("--jobs", type=int_at_least(1), default=2)
     e.add_argument("--seed", type=int_at_least(0), default=0)
     e.add_argument("--out", default="baselines/results")

@@ -6,7 +6,7 @@ Humans (columns of the table, one row per filter x scenario x human):
 * ``scripted`` — the scenario's own seeded human, seeds ``0..seeds-1``, whole episodes.
 * ``random`` — :class:`~hrc_gym.human.behaviours_motion.RandomReach` around the EE at up to
   ISO 13855's 1.6 m/s, the same seeds (min-jerk reaches of at least 0.6 s and ``1.875 d / 1.6``
-  s: peak acceleration ``5.77 d / T²`` at most 8.2 m/s², at ``d = 0.51`` m — within the search's 10 m/s²).
+  s: peak acceleration ``5.77 d / T²`` at most 8.2 m/s², at ``d = 0.51`` m — within the search's 12 m/s²).
 * ``cem-slow`` / ``cem-iso`` — :func:`hrc_gym.adversary.search.search` (CEM) with a budget of
   ``budget`` env steps in the ``slow`` (paper's assumptions) and ``iso`` regimes; its
   episodes stop ``stop_after`` (100) steps after their first robot-caused violation.
@@ -140,8 +140,9 @@ def _run(filters, env_ids, columns, seeds, budget, policies, pool, seed, stop_af
                     outs = [(r, None) for r in res]
                     cases += found
                 else:
-                    path = str(policies[col.split(":", 1)[1]])
-                    outs = _episodes(env_id, filt, lambda s, p=path: ("policy", {"path": p}), range(seeds), pool,
+                    spec = policies[col.split(":", 1)[1]]  # a path / committed name, or PolicyHuman's params
+                    params = dict(spec) if isinstance(spec, dict) else {"path": str(spec)}
+                    outs = _episodes(env_id, filt, lambda s, p=params: ("policy", p), range(seeds), pool,
                                      "adversary")
                 res = [r for r, _ in outs]
                 cases += [FailureCase(**c) for _, c in outs if c is not None]

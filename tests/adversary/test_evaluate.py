@@ -39,7 +39,9 @@ def test_cli_usage_errors(tmp_path, capsys):
 
     from hrc_gym.cli import main
 
-    for argv, msg in ((["evaluate", "--policy", "tvzcbf=" + str(tmp_path / "no.zip")], "is not a file"),
+    for argv, msg in ((["evaluate", "--policy", "tvzcbf=" + str(tmp_path / "no.zip")], "refusing to load"),
+                      (["evaluate", "--trust", "--policy", "tvzcbf=" + str(tmp_path / "no.zip")], "does not exist"),
+                      (["evaluate", "--policy", "tvzcbf=nope_approach"], "no committed policy"),
                       (["evaluate", "--policy", "nofilter"], "FILTER=PATH"),
                       (["evaluate", "--budget", "0"], "integer >= 1"),
                       (["evaluate", "--scenarios", "nope"], "nope")):
