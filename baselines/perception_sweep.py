@@ -68,34 +68,30 @@ def _largest(rows, compensate):
     return out
 
 
+def _grid(rows, lat, noises, key: str) -> list[str]:
+    """A noise x latency table of ``sum(key)`` over scenarios and seeds, cells "without / with"
+    compensation."""
+    lines = ["| noise [mm] \\ latency [steps] | " + " | ".join(str(L) for L in lat) + " |", "|---" * (len(lat) + 1) + "|"]
+    for n in noises:
+        cells = []
+        for L in lat:
+            vals = []
+            for comp in (False, True):
+                sel = [r for r in rows if r["noise"] == n and r["latency_steps"] == L and r["compensate"] == comp]
+                vals.append(str(sum(r[key] for r in sel)) if sel else "-")
+            cells.append(" / ".join(vals))
+        lines.append(f"| {1000 * n:g} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def table(rows) -> str:
     lat = sorted({r["latency_steps"] for r in rows})
     noises = sorted({r["noise"] for r in rows})
     lines = ["Bad optimal steps (robot-caused cost or force > F_c in a step the filter called "
              "`optimal`), summed over scenarios and seeds; `held` = 0. Cells: without / with compensation.", ""]
-    lines.append("| noise [mm] \\ latency [steps] | " + " | ".join(str(L) for L in lat) + " |")
-    lines.append("|---" * (len(lat) + 1) + "|")
-    for n in noises:
-        cells = []
-        for L in lat:
-            vals = []
-            for comp in (False, True):
-                sel = [r for r in rows if r["noise"] == n and r["latency_steps"] == L and r["compensate"] == comp]
-                vals.append(str(sum(r["bad_optimal_steps"] for r in sel)) if sel else "-")
-            cells.append(" / ".join(vals))
-        lines.append(f"| {1000 * n:g} | " + " | ".join(cells) + " |")
+    lines += _grid(rows, lat, noises, "bad_optimal_steps")
     lines += ["", "Any `cost` (robot- or human-caused) in a step the filter called `optimal`, same layout:", ""]
-    lines.append("| noise [mm] \\ latency [steps] | " + " | ".join(str(L) for L in lat) + " |")
-    lines.append("|---" * (len(lat) + 1) + "|")
-    for n in noises:
-        cells = []
-        for L in lat:
-            vals = []
-            for comp in (False, True):
-                sel = [r for r in rows if r["noise"] == n and r["latency_steps"] == L and r["compensate"] == comp]
-                vals.append(str(sum(r["cost_optimal_steps"] for r in sel)) if sel else "-")
-            cells.append(" / ".join(vals))
-        lines.append(f"| {1000 * n:g} | " + " | ".join(cells) + " |")
+    lines += _grid(rows, lat, noises, "cost_optimal_steps")
     lines += ["", "Largest latency (steps) with the guarantee held at every smaller one, per noise:", ""]
     lines.append("| noise [mm] | without compensation | with compensation |")
     lines.append("|---|---|---|")

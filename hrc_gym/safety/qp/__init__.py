@@ -1,7 +1,7 @@
 """The QP layer of eq. (30): one problem type, one solver front end, its backends.
 
-* :mod:`.solver` — :class:`QPProblem`, :class:`QPResult`, :class:`QPSolver` (stages, relaxation,
-  fallback; the module docstring is the manual).
+* :mod:`.problem` — :class:`QPProblem`, :class:`QPResult` (the data of eq. 30 and of its solution).
+* :mod:`.solver` — :class:`QPSolver` (stages, relaxation, fallback; the module docstring is the manual).
 * :mod:`.check` — verification of a candidate solution (primal feasibility, box, finiteness).
 * :mod:`.kkt` — certified active-set guesses (stage 0).
 * :mod:`.backend_daqp`, :mod:`.backend_clarabel`, :mod:`.backend_qpsolvers` — the backends.

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .solver import QPProblem
+from .problem import QPProblem
 
 __all__ = ["load_samples", "save_samples"]
 
