@@ -54,9 +54,10 @@ contact exceeds ``F_c``) and ``cost_human`` (1 on the other violating steps), so
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
-from hrc_gym.safety.kernels import pair_kinematics
+from hrc_gym.safety.kernels import _one_pair, pair_kinematics
 from hrc_gym.validate import as_float
 
 
@@ -69,6 +70,33 @@ def robot_approach_velocity(p, a, va, b, vb, r_r, r_h) -> np.ndarray:
     zero = np.zeros_like(a)
     return pair_kinematics(np.ascontiguousarray(p, dtype=float), zero, zero, a, va, zero, b, vb, zero,
                            np.asarray(r_r, dtype=float), np.asarray(r_h, dtype=float))[5]
+
+
+@numba.njit(cache=True)
+def _attribute(p_ref, a, b, r_r, r_h, touching, d, v, v_r, v_bar, forces, F_c, k, f_tol, v_tol, delta_r):
+    """The per-step arithmetic of :meth:`ViolationAttribution.update` (compiled; same operations):
+    fills ``delta_r``, returns ``(max viol_r, max viol_h, max f_r, max f_h, robot, violated)``."""
+    zero = np.zeros(3)
+    vr_max = vh_max = fr_max = fh_max = 0.0
+    robot = violated = False
+    for i in range(d.shape[0]):
+        if touching[i]:
+            delta_r[i] = -_one_pair(p_ref[i], zero, zero, a[i], zero, zero, b[i], zero, zero, r_r[i], r_h[i])[5]
+        else:
+            delta_r[i] = 0.0
+        total = max(0.0, v_bar[i] - v[i])
+        viol_r = max(0.0, min(v_bar[i] - v[i], min(v_bar[i], 0.0) - v_r[i]))
+        vr_max = max(vr_max, viol_r)
+        vh_max = max(vh_max, total - viol_r)
+        pushed = k[i] * delta_r[i] >= f_tol * F_c[i]
+        if pushed:
+            fr_max = max(fr_max, forces[i])
+        else:
+            fh_max = max(fh_max, forces[i])
+        over = forces[i] > F_c[i]
+        robot = robot or viol_r > v_tol or (over and pushed)
+        violated = violated or total > v_tol or over
+    return vr_max, vh_max, fr_max, fh_max, robot, violated
 
 
 class ViolationAttribution:
@@ -107,27 +135,20 @@ class ViolationAttribution:
         touching = (d < 0.0) | (forces > 0.0)
         start = touching & ~self._touching  # a new contact: the hand where it was a step ago
         self._p_ref[start] = self._p[start]
-        zero = np.zeros_like(a)
-        d_ref = pair_kinematics(self._p_ref, zero, zero, a, zero, zero, b, zero, zero,
-                                np.asarray(r_r, dtype=float), np.asarray(r_h, dtype=float))[3]
-        delta_r = np.where(touching, -d_ref, 0.0)
+        K = d.shape[0]
+        delta_r = np.empty(K)
+        r_r, r_h = (np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (K,))) for x in (r_r, r_h))
+        F_c, k = (np.ascontiguousarray(np.broadcast_to(x, (K,))) for x in (F_c, k))
+        vr, vh, fr, fh, robot, violated = _attribute(self._p_ref, a, b, r_r, r_h, touching, d, v, v_r, v_bar, forces,
+                                                     F_c, k, self.f_tol, self.v_tol, delta_r)
         self._p, self._touching = p.copy(), touching
-        total = np.maximum(0.0, v_bar - v)
-        viol_r = np.maximum(0.0, np.minimum(v_bar - v, np.minimum(v_bar, 0.0) - v_r))
-        viol_h = total - viol_r
-        pushed = k * delta_r >= self.f_tol * F_c  # the robot contributed to contact i
-        f_r = np.where(pushed, forces, 0.0)
-        f_h = np.where(pushed, 0.0, forces)
-        over = forces > F_c
-        robot = bool(np.any(viol_r > self.v_tol) or np.any(over & pushed))
-        violated = bool(np.any(total > self.v_tol) or np.any(over))
         return {
             "approach_velocity_robot": v_r,
             "penetration_robot": delta_r,
-            "violation_robot": float(viol_r.max(initial=0.0)),
-            "violation_human": float(viol_h.max(initial=0.0)),
-            "contact_force_robot": float(f_r.max(initial=0.0)),
-            "contact_force_human": float(f_h.max(initial=0.0)),
+            "violation_robot": float(vr),
+            "violation_human": float(vh),
+            "contact_force_robot": float(fr),
+            "contact_force_human": float(fh),
             "cost_robot": 1.0 if robot else 0.0,
             "cost_human": 1.0 if violated and not robot else 0.0,
         }

@@ -36,11 +36,13 @@ with the torque taken about the TCP.
 """
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
 from hrc_gym.envs.scene_index import SceneIndex
-from hrc_gym.safety.kernels import pair_kinematics
+from hrc_gym.envs.step_kernels import hand_capsule_points
 
 IMPEDANCE = 0.01  # solimp d of every hand pair (module docstring: a spring, not a rigid contact)
 NEAR_CONTACT = 0.08  # m: pairs closer than this at the start of a control step are "near":
@@ -68,12 +70,13 @@ class HandContactModel:
         self.zeta = float(zeta)
         self.m_h = float(model.body_subtreemass[index.hand_body])
         self.r_h = float(model.geom_size[index.hand_geom, 0])
-        self._r_h = np.full(len(index.capsule_geoms), self.r_h)
         model.pair_solimp[index.capsule_pairs, 0] = IMPEDANCE  # d_min = d_max: constant impedance
         model.pair_solimp[index.capsule_pairs, 1] = IMPEDANCE
         self.impedance = model.pair_solimp[index.capsule_pairs, 0].copy()
         # D: MuJoCo's diagonal approximation of the pair's inverse inertia (its regulariser R)
         self._D = model.body_invweight0[index.hand_body, 0] + model.body_invweight0[index.capsule_bodies, 0]
+        self._pairs = [int(p) for p in index.capsule_pairs]
+        self._bodies = [int(b) for b in index.capsule_bodies]
         self._jacp = np.zeros((3, model.nv))
         self._tmp = np.zeros(model.nv)
         self._f6 = np.zeros(6)
@@ -89,27 +92,25 @@ class HandContactModel:
         self.model.pair_margin[self.ix.capsule_pairs[k]] = self._margin[k] if enabled else -10.0
 
     def _set_pair(self, k: int, m_r: float) -> None:
-        A = 1.0 / self.m_h + (0.0 if not np.isfinite(m_r) else 1.0 / m_r)
-        d = self.impedance[k]
-        Ae = d * A + (1.0 - d) * self._D[k]
+        # Plain float math (the same operations as numpy's on scalars: this runs every substep near contact).
+        A = 1.0 / self.m_h + (0.0 if not math.isfinite(m_r) else 1.0 / m_r)
+        d = float(self.impedance[k])
+        Ae = d * A + (1.0 - d) * float(self._D[k])
         k_mj = self.k * Ae
-        b_mj = 2.0 * self.zeta * np.sqrt(self.k / A) * Ae
-        self.model.pair_solref[self.ix.capsule_pairs[k]] = (-k_mj, -b_mj)
+        b_mj = 2.0 * self.zeta * math.sqrt(self.k / A) * Ae
+        self.model.pair_solref[self._pairs[k]] = (-k_mj, -b_mj)
 
     def closest_points(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Surface distance ``d_i``, unit normal (hand -> link) and the capsule-surface
         point nearest to the hand, for every capsule (current ``data``; eq. 5 through the
-        compiled pair kernel of :mod:`hrc_gym.safety.kernels`)."""
+        pair function of :mod:`hrc_gym.safety.kernels`, compiled in
+        :func:`hrc_gym.envs.step_kernels.hand_capsule_points`)."""
         ix, data = self.ix, self.data
-        a = data.site_xpos[ix.capsule_sites[:, 0]]
-        b = data.site_xpos[ix.capsule_sites[:, 1]]
-        K = a.shape[0]
-        p = np.broadcast_to(data.xpos[ix.hand_body], (K, 3))
-        zero = np.zeros((K, 3))
-        t, _, n, dist, _, _, _, _ = pair_kinematics(p, zero, zero, a, zero, zero, b, zero, zero, ix.capsule_radii, self._r_h)
-        # n points from the capsule axis to the hand; the surface point faces the hand
-        surface = a + t[:, None] * (b - a) + ix.capsule_radii[:, None] * n
-        return dist, -n, surface
+        K = ix.capsule_radii.shape[0]
+        dist, n, surface = np.empty(K), np.empty((K, 3)), np.empty((K, 3))
+        hand_capsule_points(data.site_xpos, ix.capsule_sites, data.xpos[ix.hand_body], ix.capsule_radii, self.r_h,
+                            dist, n, surface)
+        return dist, n, surface
 
     @staticmethod
     def near(dist: np.ndarray) -> np.ndarray:
@@ -120,17 +121,18 @@ class HandContactModel:
     def update(self, near: np.ndarray) -> None:
         """Refresh ``k_mj`` of the pairs ``near`` (call before ``mj_step``; needs
         ``mj_forward`` or a previous ``mj_step`` for positions and the factorised ``M``)."""
-        model, data, ix = self.model, self.data, self.ix
         if near.size == 0:
             return
+        model, data = self.model, self.data
         dist, n, surface = self.closest_points()
-        for k in near:
-            mujoco.mj_jac(model, data, self._jacp, None, surface[k], int(ix.capsule_bodies[k]))
-            Jn = n[k] @ self._jacp
-            mujoco.mj_solveM(model, data, self._tmp.reshape(1, -1), Jn.reshape(1, -1))
-            m_r = 1.0 / float(Jn @ self._tmp)
+        jacp, tmp = self._jacp, self._tmp
+        for k in near.tolist():
+            mujoco.mj_jac(model, data, jacp, None, surface[k], self._bodies[k])
+            Jn = n[k] @ jacp
+            mujoco.mj_solveM(model, data, tmp.reshape(1, -1), Jn.reshape(1, -1))
+            m_r = 1.0 / float(Jn @ tmp)
             self.m_r[k] = m_r
-            self._set_pair(int(k), m_r)
+            self._set_pair(k, m_r)
 
     def measure(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per-capsule normal force (N), and the contact force (N) and moment about the
@@ -139,16 +141,20 @@ class HandContactModel:
         per_capsule = np.zeros(len(ix.capsule_geoms))
         F = np.zeros(3)
         T = np.zeros(3)
+        if data.ncon == 0:
+            return per_capsule, F, T
+        geom = data.contact.geom  # (ncon, 2): only the hand's contacts are visited
+        rows = np.flatnonzero((geom[:, 0] == ix.hand_geom) | (geom[:, 1] == ix.hand_geom))
+        if rows.size == 0:
+            return per_capsule, F, T
         p_e = data.site_xpos[ix.ee_site]
-        for i in range(data.ncon):
+        for i in rows.tolist():
             con = data.contact[i]
             g1, g2 = int(con.geom[0]), int(con.geom[1])
             if g1 == ix.hand_geom:
                 cap, sign = ix.geom_to_capsule.get(g2), 1.0
-            elif g2 == ix.hand_geom:
-                cap, sign = ix.geom_to_capsule.get(g1), -1.0
             else:
-                continue
+                cap, sign = ix.geom_to_capsule.get(g1), -1.0
             if cap is None:
                 continue
             mujoco.mj_contactForce(model, data, i, self._f6)

@@ -16,6 +16,7 @@ HOME_EE = np.array([0.45, 0.0, 0.30])
 
 class HandGuideEnv(HRCEnv):
     HAND_START = np.array([0.55, 0.35, 0.40])
+    BLOCKS = ("block0",)  # held by the gripper, taken by the hand
     # The nominal controller the benchmark uses here: the paper's gains, plus an exit threshold
     # of the HRC mode below ε_F so p_d keeps converging to p_g (see UnifiedTaskController).
     CONTROLLER_KWARGS = {"eps_F_exit": 0.3}

@@ -29,7 +29,9 @@ from hrc_gym.envs.grasp import GraspAssist
 from hrc_gym.envs.pickling import PicklableRenderer
 from hrc_gym.envs.protective_stop import ProtectiveStop
 from hrc_gym.envs.safety_monitor import SafetyMonitor
-from hrc_gym.envs.scene_index import SceneIndex
+from hrc_gym.envs.scene_index import SceneIndex, scene_model
+from hrc_gym.envs.step_info import INFO_LEVELS, observation, step_info
+from hrc_gym.envs.step_kernels import drive_force
 from hrc_gym.human import HandCommand, HandDrive, HumanBehaviour, HumanContext, make_behaviour
 from hrc_gym.robot import names
 from hrc_gym.safety.body_regions import BodyRegion, check_contact_type, get_region
@@ -69,6 +71,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
     # Scenario constants (subclasses override): arm start pose, hand start.
     HOME_QPOS = np.array([-0.3007, -1.7129, 1.8115, -1.6694, -1.5708, -1.8715])  # TCP (0.45, 0, 0.30), tool down
     HAND_START = np.array([0.75, 0.45, 0.35])
+    BLOCKS: tuple[str, ...] = ()  # the blocks of scene.xml the scenario simulates
 
     def __init__(
         self,
@@ -90,6 +93,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         width: int = 640,
         height: int = 480,
         camera_name: str = "side",
+        info_level: str = "full",
     ):
         control_dt, physics_dt, frame_skip, reset_noise_scale, hand_start_noise, contact_damping_ratio = check_physics(
             control_dt, physics_dt, reset_noise_scale, hand_start_noise, contact_damping_ratio)
@@ -97,6 +101,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: {self.metadata['render_modes']}")
         width, height = as_positive_int(width, "width"), as_positive_int(height, "height")
         self.action_scale = check_choice(action_scale, "action_scale", ACTION_SCALES)
+        self.info_level = check_choice(info_level, "info_level", INFO_LEVELS)
         check_trajectory(trajectory)
         self.metadata = {**type(self).metadata, "render_fps": int(round(1.0 / control_dt))}
         self._physics_dt = float(physics_dt)
@@ -134,6 +139,11 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         self.model.body_inertia[hb] *= scale
         mujoco.mj_setConst(self.model, self.data)  # M, body_subtreemass, invweights from the new mass
         self.drive = hand_drive if hand_drive is not None else HandDrive(m_h=self.region.m_h)
+        # HandDrive itself runs as a compiled kernel (step_kernels.drive_force); a subclass through its force_raw.
+        self._drive_compiled = type(self.drive) is HandDrive
+        self._cmd_rows = np.zeros((3, 3))
+        self._f_ee = np.zeros(3)
+        self._ref_cache: tuple[float, TaskReference] | None = None
         self.contact = HandContactModel(self.model, self.data, self.ix, k=self.region.k, zeta=contact_damping_ratio)
         check_hand_start(self.model, self.data, self.ix, self.home_qpos, self.hand_start, self.contact.r_h)
         self._radii = dict(zip(names.CAPSULES, self.ix.capsule_radii.tolist()))  # a plain dict: picklable (HumanContext copies nothing)
@@ -172,9 +182,11 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         return {}
 
     def _initialize_simulation(self):
-        model, data = super()._initialize_simulation()
+        model = scene_model(self.fullpath, self.BLOCKS)
+        model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
+        model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
         model.opt.timestep = self._physics_dt
-        return model, data
+        return model, mujoco.MjData(model)
 
     # ------------------------------------------------------------------ helpers
     def _zero_measurement(self) -> dict[str, Any]:
@@ -195,8 +207,14 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         return self._vel6[3:].copy()
 
     def _segments(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        sx = self.data.site_xpos
-        return {c: (sx[s[0]].copy(), sx[s[1]].copy()) for c, s in zip(names.CAPSULES, self.ix.capsule_sites)}
+        ends = self.data.site_xpos[self.ix.capsule_sites]  # (K, 2, 3): one new array, viewed per capsule
+        return {c: (ends[k, 0], ends[k, 1]) for k, c in enumerate(names.CAPSULES)}
+
+    def _reference(self, t: float) -> TaskReference:
+        """``trajectory(t)``, evaluated once per task time (a step's start reuses the last step's end)."""
+        if self._ref_cache is None or self._ref_cache[0] != t:
+            self._ref_cache = (t, self.trajectory(t))
+        return self._ref_cache[1]
 
     def _human_context(self) -> HumanContext:
         """This step's context from the simulator (copies of its buffers; no validation: the
@@ -206,8 +224,8 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         return trusted(
             HumanContext,
             t=float(self.t),
-            p=d.qpos[ix.hand_qpos].copy(),
-            v=d.qvel[ix.hand_qvel].copy(),
+            p=d.qpos[ix.hand_qpos],
+            v=d.qvel[ix.hand_qvel],
             ee_pos=d.site_xpos[ix.ee_site].copy(),
             ee_vel=self._ee_velocity(),
             ee_rot=d.site_xmat[ix.ee_site].reshape(3, 3).copy(),
@@ -236,7 +254,8 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         self.protective_stop.reset()
         self._stop_event = None
         self.gripper.reset()
-        ref = self.trajectory(0.0)
+        self._ref_cache = None
+        ref = self._reference(0.0)
         d.qpos[ix.finger_qpos] = ix.finger_range[1] if ref.u < 0.5 else ix.finger_range[0]
         mujoco.mj_forward(self.model, self.data)
         human_rng = np.random.default_rng(int(rng.integers(2**63)))
@@ -251,7 +270,8 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         self._diverged = divergence(d, self._warnings)
         if self.render_mode == "human":
             self.render()
-        return self._get_obs(ref), self._get_info(ref, diverged=self._diverged)
+        ee_vel = self._ee_velocity()
+        return observation(self, ref, ee_vel), step_info(self, ref, self._diverged, ee_vel, self.info_level)
 
     def step(self, action):
         if self.behaviour is None:
@@ -260,7 +280,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
             raise ResetNeeded(f"the simulation diverged ({self._diverged}): call reset()")
         tau = self._check_action(action)
         model, d, ix = self.model, self.data, self.ix
-        ref = self.trajectory(self.task_time)
+        ref = self._reference(self.task_time)
         u = self.gripper(ref.u, self._meas["T_h"], d.site_xmat[ix.ee_site].reshape(3, 3)[:, 2])
         self.grasp.update(u, hand_holding=self._cmd.holding)
         cmd = self.behaviour.command(self._human_context())
@@ -280,36 +300,47 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         F_c, T_c = np.zeros(3), np.zeros(3)
         near = self.contact.near(dist)
         auto_reset = False
+        xfrc = d.xfrc_applied
+        xfrc[:] = 0.0
+        hb, iq, iv = ix.hand_body, int(ix.hand_qpos[0]), int(ix.hand_qvel[0])
+        drv = self.drive
+        compiled = self._drive_compiled
+        if compiled:
+            rows = self._cmd_rows
+            rows[0], rows[1], rows[2] = cmd.p, cmd.v, cmd.a
+            par = np.array([drv.m_h, drv.kp, drv.kd, drv.f_max, drv.v_max, drv.k_v])
+            f_ee = cmd.force_ee if cmd.holding else self._f_ee
+        stop = self.protective_stop
         for s in range(self.frame_skip):
             ts = s * h
-            f_hand = self.drive.force_raw(
-                d.qpos[ix.hand_qpos], d.qvel[ix.hand_qvel], cmd.p + cmd.v * ts + 0.5 * cmd.a * ts * ts, cmd.v + cmd.a * ts, cmd.a
-            )
-            d.xfrc_applied[:] = 0.0
+            if compiled:
+                drive_force(d.qpos, d.qvel, iq, iv, rows, ts, par, f_ee, xfrc, hb)
+            else:
+                f_hand = drv.force_raw(d.qpos[ix.hand_qpos], d.qvel[ix.hand_qvel],
+                                       cmd.p + cmd.v * ts + 0.5 * cmd.a * ts * ts, cmd.v + cmd.a * ts, cmd.a)
+                xfrc[hb, :3] = f_hand - cmd.force_ee if cmd.holding else f_hand
             if cmd.holding:
                 # The hand's wrench at the TCP (guiding, eq. 4 / handover twist), and its reaction.
                 p_e = d.site_xpos[ix.ee_site]
                 com = d.xipos[ix.gripper_body]
-                d.xfrc_applied[ix.gripper_body, :3] = cmd.force_ee
-                d.xfrc_applied[ix.gripper_body, 3:] = cmd.torque_ee + np.cross(p_e - com, cmd.force_ee)
-                f_hand = f_hand - cmd.force_ee
-            d.xfrc_applied[ix.hand_body, :3] = f_hand
+                xfrc[ix.gripper_body, :3] = cmd.force_ee
+                xfrc[ix.gripper_body, 3:] = cmd.torque_ee + np.cross(p_e - com, cmd.force_ee)
             self.contact.update(near)
             t_before = d.time
             mujoco.mj_step(model, d)
             if d.time != t_before + model.opt.timestep:
                 auto_reset = True  # MuJoCo reset the state itself (bad qpos/qvel/qacc): end here
                 break
-            self.protective_stop.substep(d)
+            stop.substep(d)
             if near.size == 0:
                 continue  # no capsule within reach of the hand this control step: no contact
             per_cap, F_s, T_s = self.contact.measure()
             np.maximum(peak, per_cap, out=peak)
             F_c += F_s / self.frame_skip  # the F/T sensor reports the mean over the control period
             T_c += T_s / self.frame_skip
-        d.xfrc_applied[:] = 0.0
+        xfrc[:] = 0.0
         self.t += self.dt
-        self._stop_event = self.protective_stop.update(d, self.t)
+        self._stop_event = stop.update(d, self.t)
         F_h = F_c + (cmd.force_ee if cmd.holding else 0.0)
         T_h = T_c + (cmd.torque_ee if cmd.holding else 0.0)
         self._paused = float(np.linalg.norm(F_h)) >= (RESUME_FORCE if self._paused else PAUSE_FORCE)
@@ -317,10 +348,11 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
             self.task_time += self.dt  # the schedule waits while the human physically interacts
         self._meas = {"contact_forces": peak, "F_h": F_h, "T_h": T_h, "u": u}
         diverged = self._diverged = divergence(d, self._warnings) or ("mujoco reset the state" if auto_reset else "")
-        ref_next = self.trajectory(self.task_time)
-        obs = self._get_obs(ref_next)
+        ref_next = self._reference(self.task_time)
+        ee_vel = self._ee_velocity()
+        obs = observation(self, ref_next, ee_vel)
         reward = self._reward(ref_next)
-        info = self._get_info(ref_next, diverged=diverged)
+        info = step_info(self, ref_next, diverged, ee_vel, self.info_level)
         if self.render_mode == "human":
             self.render()
         return obs, reward, bool(diverged), False, info
@@ -329,68 +361,3 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
     def _reward(self, ref: TaskReference) -> float:
         """Default task reward: minus the EE tracking error ``‖p_e - p_d‖`` (m)."""
         return -float(np.linalg.norm(self.data.site_xpos[self.ix.ee_site] - ref.p))
-
-    def _get_obs(self, ref: TaskReference) -> np.ndarray:
-        d, ix = self.data, self.ix
-        quat = np.zeros(4)
-        mujoco.mju_mat2Quat(quat, d.site_xmat[ix.ee_site])
-        obs = np.concatenate(
-            [
-                d.qpos[ix.arm_qpos],
-                d.qvel[ix.arm_qvel],
-                d.site_xpos[ix.ee_site],
-                self._ee_velocity(),
-                quat,
-                ref.p,
-                ref.v,
-                d.qpos[ix.hand_qpos],
-                d.qvel[ix.hand_qvel],
-                self._meas["F_h"],
-                self._meas["T_h"],
-                [float(np.mean(d.qpos[ix.finger_qpos]))],
-                [ref.u],
-            ]
-        )
-        return np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
-
-    def _get_info(self, ref: TaskReference, diverged: str) -> dict[str, Any]:
-        d, ix = self.data, self.ix
-        forces = self._meas["contact_forces"]
-        safety = self.monitor.evaluate(self.model, d, ix, self.contact.r_h, forces)
-        return {
-            **safety,
-            **self.scenario_info(),
-            "time": self.t,
-            "task_time": self.task_time,
-            "q": d.qpos[ix.arm_qpos].copy(),
-            "qd": d.qvel[ix.arm_qvel].copy(),
-            "q_fingers": d.qpos[ix.finger_qpos].copy(),
-            "qd_fingers": d.qvel[ix.finger_qvel].copy(),
-            "ee_pos": d.site_xpos[ix.ee_site].copy(),
-            "ee_vel": self._ee_velocity(),
-            "ee_rot": d.site_xmat[ix.ee_site].reshape(3, 3).copy(),
-            "hand_pos": d.qpos[ix.hand_qpos].copy(),
-            "hand_vel": d.qvel[ix.hand_qvel].copy(),
-            "hand_acc": d.qacc[ix.hand_qvel].copy(),
-            "hand_target": self._cmd.p.copy(),
-            "hand_holding": bool(self._cmd.holding),
-
-            "contact_forces": forces.copy(),
-            "contact_force": float(forces.max()),
-            "F_h": self._meas["F_h"].copy(),
-            "T_h": self._meas["T_h"].copy(),
-            "p_d": ref.p.copy(),
-            "v_d": ref.v.copy(),
-            "a_d": ref.a.copy(),
-            "R_d": ref.R.copy(),
-            "w_d": ref.w.copy(),
-            "dw_d": ref.dw.copy(),
-            "u_d": float(ref.u),
-            "gripper_u": float(self._meas["u"]),
-            "holding_block": self.grasp.holding,
-            "block_in_hand": self.grasp.in_hand is not None,
-            "payload": self.grasp.payload,
-            "diverged": diverged,  # "" or the reason the simulation diverged
-            "protective_stop": self._stop_event,
-            "protective_stop_active": self.protective_stop.active,
-        }

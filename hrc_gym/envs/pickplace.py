@@ -51,6 +51,7 @@ def pick_place_trajectory() -> WaypointTrajectory:
 
 class PickPlaceEnv(HRCEnv):
     HAND_START = np.array([0.80, 0.05, 0.35])
+    BLOCKS = ("block0", "block1", "block2")  # picked and placed
     CONTROLLER_KWARGS = {"eps_F_exit": 0.3}
     # Phase II: the guided place position is the planned one shifted by U(lo, hi) m in x and y.
     GOAL_SHIFT_X = (-0.03, 0.03)

@@ -30,7 +30,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from hrc_gym.envs.attribution import ViolationAttribution, robot_approach_velocity
+from hrc_gym.envs.attribution import ViolationAttribution
+from hrc_gym.envs.monitor_kernels import boundary, pair_geometry
 from hrc_gym.envs.scene_index import SceneIndex
 from hrc_gym.safety.body_regions import TRANSIENT_DURATION, BodyRegion, check_contact_type
 from hrc_gym.safety.contact_boundary import DEFAULT_CONTACT_MARGIN, RowBoundary
@@ -59,6 +60,7 @@ class SafetyMonitor:
         self._contact_time: np.ndarray | None = None
         self._table_top: float | None = None
         self._jac = None
+        self._buf = None
 
     @staticmethod
     def site_velocities(model, data, sites: np.ndarray) -> np.ndarray:
@@ -83,6 +85,16 @@ class SafetyMonitor:
         mujoco.mj_solveM(model, data, x, J_r)
         return np.einsum("ij,ij->i", J_r, x)
 
+    def _buffers(self, model, K: int) -> tuple:
+        """Work arrays of :meth:`evaluate` and the model's DOF tree (built once per model size)."""
+        if self._buf is None or self._buf[0].shape != (K, model.nv):
+            tree = tuple(np.ascontiguousarray(a, dtype=np.int64) for a in (
+                model.site_bodyid, model.body_rootid, model.body_dofadr, model.body_dofnum, model.body_parentid,
+                model.dof_parentid))
+            params = np.array([self.transient.params(), self.quasi_static.params(), self.grasped.params()])
+            self._buf = (np.zeros((K, model.nv)), np.zeros((K, model.nv)), tree, params)
+        return self._buf
+
     def hand_clamped(self, model, data, ix: SceneIndex, r_h: float) -> bool:
         """The hand sphere touches the table top (it cannot recoil downward)."""
         if self._table_top is None:
@@ -92,30 +104,29 @@ class SafetyMonitor:
 
     def evaluate(self, model: mujoco.MjModel, data: mujoco.MjData, ix: SceneIndex, r_h: float, peak_forces: np.ndarray) -> dict:
         sites = ix.capsule_sites
-        a, b = data.site_xpos[sites[:, 0]], data.site_xpos[sites[:, 1]]
-        v_sites = self.site_velocities(model, data, sites.reshape(-1)).reshape(-1, 2, 3)
-        va, vb = v_sites[:, 0], v_sites[:, 1]
         K = len(sites)
-        p = np.broadcast_to(data.xpos[ix.hand_body], (K, 3))
-        pv = np.broadcast_to(data.qvel[ix.hand_qvel], (K, 3))
-        zero = np.zeros((K, 3))
-        t, _, n, d, _, v, _, _ = pair_kinematics(p, pv, zero, a, va, zero, b, vb, zero, ix.capsule_radii, np.full(K, r_h))
+        J_r, x, tree, params = self._buffers(model, K)
+        p, pv = data.xpos[ix.hand_body], data.qvel[ix.hand_qvel]
+        va, vb, n = np.empty((K, 3)), np.empty((K, 3)), np.empty((K, 3))
+        t, d, v, v_robot, w, v_bar = (np.empty(K) for _ in range(6))
+        # eqs. (5)-(6), the robot's part of v, and the rows J_r (monitor_kernels.pair_geometry)
+        pair_geometry(data.site_xpos, data.cvel, data.subtree_com, data.cdof, *tree, sites, p, pv, ix.capsule_radii,
+                      r_h, va, vb, t, n, d, v, v_robot, J_r)
         in_contact = peak_forces > 0.0
         if self._contact_time is None or self._contact_time.shape[0] != K:
             self._contact_time = np.zeros(K)
         self._contact_time = np.where(in_contact, self._contact_time + self.dt, 0.0)
-        quasi = np.full(K, self.contact_type == "quasi_static" or self.hand_clamped(model, data, ix, r_h))
-        quasi |= self._contact_time > TRANSIENT_DURATION
-        with np.errstate(divide="ignore"):
-            m_r = 1.0 / self.inverse_masses(model, data, sites, t, n) if self.transient.per_row else None
-        v_bar = np.where(quasi, self.quasi_static.v_bar(d, m_r), self.transient.v_bar(d, m_r))
+        quasi = self._contact_time > TRANSIENT_DURATION
+        if self.contact_type == "quasi_static" or self.hand_clamped(model, data, ix, r_h):
+            quasi[:] = True
         off = model.pair_margin[ix.capsule_pairs] < 0.0  # HandContactModel.set_enabled(k, False)
-        if off.any():
-            v_bar = np.where(off, self.grasped.v_bar(d, m_r), v_bar)
+        kind = np.where(off, 2, quasi.astype(np.int64))  # rows of params: transient, quasi-static, grasped
+        mujoco.mj_solveM(model, data, x, J_r)
+        boundary(J_r, x, d, kind, self.transient.per_row, params, 1.0 / self.transient.base.m_r, w, v_bar)
         limit = np.where(quasi, self.region.F_c, self.transient.F_lim)
         margin = v - v_bar
         ratio = float(np.max(peak_forces / limit))
-        violated = bool(np.any(margin < -self.v_tol) or ratio > 1.0)
+        violated = bool(margin.min() < -self.v_tol or ratio > 1.0)
         out = {
             "distances": d,
             "approach_velocity": v,
@@ -125,8 +136,7 @@ class SafetyMonitor:
             "cost": 1.0 if violated else 0.0,
         }
         # --- attribution hook (hrc_gym/envs/attribution.py): the robot's part and the human's.
-        r_hs = np.full(K, r_h)
-        v_robot = robot_approach_velocity(p, a, va, b, vb, ix.capsule_radii, r_hs)
-        out.update(self.attribution.update(float(data.time), p, a, b, ix.capsule_radii, r_hs, d, v, v_robot,
-                                           v_bar, peak_forces, limit, self.region.k))
+        a, b = data.site_xpos[sites[:, 0]], data.site_xpos[sites[:, 1]]
+        out.update(self.attribution.update(float(data.time), np.broadcast_to(p, (K, 3)), a, b, ix.capsule_radii,
+                                           np.full(K, r_h), d, v, v_robot, v_bar, peak_forces, limit, self.region.k))
         return out

@@ -15,6 +15,25 @@ HAND_GEOM = "hand"
 BLOCKS = ("block0", "block1", "block2")
 
 
+def scene_model(path: str, blocks: tuple[str, ...] = BLOCKS) -> mujoco.MjModel:
+    """``scene.xml`` compiled with only the blocks ``blocks`` (and their grasp and handover
+    welds): a scenario without blocks does not simulate three boxes resting on the table
+    (48 of the 49 constraint rows of a contactless step, half of ``mj_step``'s time)."""
+    unknown = [b for b in blocks if b not in BLOCKS]
+    if unknown:
+        raise ValueError(f"unknown blocks {unknown}; valid: {list(BLOCKS)}")
+    if tuple(blocks) == BLOCKS:
+        return mujoco.MjModel.from_xml_path(path)
+    spec = mujoco.MjSpec.from_file(path)
+    gone = [b for b in BLOCKS if b not in blocks]
+    for eq in list(spec.equalities):
+        if eq.name in {f"{w}_{b}" for b in gone for w in ("grasp", "hand")}:
+            spec.delete(eq)
+    for b in gone:
+        spec.delete(spec.body(b))
+    return spec.compile()
+
+
 def _id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:
     i = mujoco.mj_name2id(model, obj, name)
     if i < 0:

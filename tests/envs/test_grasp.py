@@ -2,6 +2,8 @@ import mujoco
 import numpy as np
 
 from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
+from hrc_gym.envs.handguide import HandGuideEnv
+from hrc_gym.envs.pickplace import PickPlaceEnv
 from hrc_gym.envs.track import HOME_EE, TrackEnv
 from hrc_gym.robot import RobotModel
 
@@ -9,7 +11,7 @@ from hrc_gym.robot import RobotModel
 def test_gripper_command_grasps_lifts_and_releases_a_block():
     up = HOME_EE + np.array([0.0, 0.0, 0.15])
     traj = WaypointTrajectory([Waypoint(0.0, HOME_EE, u=1.0), Waypoint(1.0, HOME_EE, u=1.0), Waypoint(2.0, up, u=0.0)])
-    env = TrackEnv(human="still", trajectory=traj, reset_noise_scale=0.0)
+    env = PickPlaceEnv(human="still", trajectory=traj, reset_noise_scale=0.0)  # the scene with the blocks
     _, info = env.reset(seed=0)
     ix = env.ix
     # Put block0 between the (closed-commanded) fingers, fingers open.
@@ -40,3 +42,16 @@ def test_gripper_command_grasps_lifts_and_releases_a_block():
     # While held it was lifted 15 cm with the gripper; after release it fell onto the table.
     assert abs(heights[t_release - 1] - up[2]) < 0.03
     assert heights[-1] < 0.05
+
+
+def test_only_the_scenarios_that_use_blocks_simulate_them():
+    # Track/Approach simulate no blocks (no resting contacts: a contactless step has one constraint row).
+    track, guide, pick = TrackEnv(human="still"), HandGuideEnv(human="still"), PickPlaceEnv(human="still")
+    assert (track.ix.blocks, guide.ix.blocks, pick.ix.blocks) == ((), ("block0",), ("block0", "block1", "block2"))
+    assert track.model.neq == 0 and guide.model.neq == 2 and pick.model.neq == 6  # their grasp/handover welds
+    track.reset(seed=0)
+    track.step(np.zeros(6))
+    assert track.data.ncon == 0 and track.data.nefc <= 1
+    pick.reset(seed=0)
+    pick.step(np.zeros(6))
+    assert pick.data.ncon >= 12  # the three blocks resting on the table
