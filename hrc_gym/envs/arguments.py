@@ -7,6 +7,7 @@ not diverged (MuJoCo's warning counters, non-finite state).
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 
 import mujoco
@@ -138,9 +139,10 @@ def divergence(data: mujoco.MjData, before: np.ndarray) -> str:
     new = np.flatnonzero(now > before)
     if new.size:
         return "mujoco warning: " + ", ".join(_warning_name(i) for i in new)
-    if not np.all(np.isfinite(data.qpos)):
+    # a finite sum means every entry is finite (the elementwise check only when it is not)
+    if not math.isfinite(data.qpos.sum()) and not np.all(np.isfinite(data.qpos)):
         return "non-finite qpos"
-    if not np.all(np.isfinite(data.qvel)):
+    if not math.isfinite(data.qvel.sum()) and not np.all(np.isfinite(data.qvel)):
         return "non-finite qvel"
     return ""
 

@@ -72,6 +72,13 @@ def robot_approach_velocity(p, a, va, b, vb, r_r, r_h) -> np.ndarray:
                            np.asarray(r_r, dtype=float), np.asarray(r_h, dtype=float))[5]
 
 
+def _rows(x, K: int) -> np.ndarray:
+    """``x`` (a scalar or ``(K,)``) as a contiguous float64 ``(K,)`` array."""
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (K,) and x.flags.c_contiguous:
+        return x
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (K,)))
+
+
 @numba.njit(cache=True)
 def _attribute(p_ref, a, b, r_r, r_h, touching, d, v, v_r, v_bar, forces, F_c, k, f_tol, v_tol, delta_r):
     """The per-step arithmetic of :meth:`ViolationAttribution.update` (compiled; same operations):
@@ -137,8 +144,7 @@ class ViolationAttribution:
         self._p_ref[start] = self._p[start]
         K = d.shape[0]
         delta_r = np.empty(K)
-        r_r, r_h = (np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (K,))) for x in (r_r, r_h))
-        F_c, k = (np.ascontiguousarray(np.broadcast_to(x, (K,))) for x in (F_c, k))
+        r_r, r_h, F_c, k = (_rows(x, K) for x in (r_r, r_h, F_c, k))
         vr, vh, fr, fh, robot, violated = _attribute(self._p_ref, a, b, r_r, r_h, touching, d, v, v_r, v_bar, forces,
                                                      F_c, k, self.f_tol, self.v_tol, delta_r)
         self._p, self._touching = p.copy(), touching

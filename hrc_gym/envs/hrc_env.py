@@ -224,8 +224,8 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
         return trusted(
             HumanContext,
             t=float(self.t),
-            p=d.qpos[ix.hand_qpos],
-            v=d.qvel[ix.hand_qvel],
+            p=d.qpos[ix.hand_qpos_s].copy(),
+            v=d.qvel[ix.hand_qvel_s].copy(),
             ee_pos=d.site_xpos[ix.ee_site].copy(),
             ee_vel=self._ee_velocity(),
             ee_rot=d.site_xmat[ix.ee_site].reshape(3, 3).copy(),

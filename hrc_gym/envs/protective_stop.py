@@ -28,6 +28,7 @@ class ProtectiveStop:
                        if vid >= 0 else np.full(n, np.inf))
         self.enabled, self.brake_gain, self.hold, self.resume_speed = bool(enabled), float(brake_gain), float(hold), float(resume_speed)
         self.ix = ix
+        self._qvel = getattr(ix, "arm_qvel_s", ix.arm_qvel)  # a slice where contiguous
         self._M = np.zeros((model.nv, model.nv))
         self.tau_max = model.actuator_ctrlrange[ix.arm_act, 1].copy()
         self.reset()
@@ -50,7 +51,7 @@ class ProtectiveStop:
         return np.clip(brake, -self.tau_max, self.tau_max)
 
     def substep(self, data) -> None:
-        np.maximum(self.peak, np.abs(data.qvel[self.ix.arm_qvel]), out=self.peak)
+        np.maximum(self.peak, np.abs(data.qvel[self._qvel]), out=self.peak)
 
     def update(self, data, t: float) -> dict | None:
         """After a control step: the trigger event (``joint``, ``speed``, ``limit`` in rad/s,

@@ -136,7 +136,10 @@ class SafetyMonitor:
             "cost": 1.0 if violated else 0.0,
         }
         # --- attribution hook (hrc_gym/envs/attribution.py): the robot's part and the human's.
-        a, b = data.site_xpos[sites[:, 0]], data.site_xpos[sites[:, 1]]
-        out.update(self.attribution.update(float(data.time), np.broadcast_to(p, (K, 3)), a, b, ix.capsule_radii,
-                                           np.full(K, r_h), d, v, v_robot, v_bar, peak_forces, limit, self.region.k))
+        ends = data.site_xpos[sites]  # (K, 2, 3)
+        p_rows = np.empty((K, 3))
+        p_rows[:] = p
+        out.update(self.attribution.update(float(data.time), p_rows, ends[:, 0], ends[:, 1], ix.capsule_radii,
+                                           np.full(K, r_h), d, v, v_robot, v_bar, peak_forces, limit,
+                                           np.full(K, self.region.k)))
         return out

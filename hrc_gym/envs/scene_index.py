@@ -90,3 +90,15 @@ class SceneIndex:
         )
         self.hand_welds = np.array([_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, f"hand_{b}") for b in self.blocks], dtype=int)
         self.finger_range = model.jnt_range[fingers[0]].copy()
+        # The same addresses as slices where they are contiguous (a slice copy costs a tenth of a
+        # fancy index): what the env's per-step code reads.
+        self.arm_qpos_s, self.arm_qvel_s, self.hand_qpos_s, self.hand_qvel_s, self.finger_qpos_s, self.finger_qvel_s = (
+            _as_slice(a) for a in (self.arm_qpos, self.arm_qvel, self.hand_qpos, self.hand_qvel, self.finger_qpos,
+                                   self.finger_qvel))
+
+
+def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
+    """``idx`` as a slice if it is a run of consecutive addresses, else ``idx`` itself."""
+    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
+        return slice(int(idx[0]), int(idx[0]) + int(idx.size))
+    return idx

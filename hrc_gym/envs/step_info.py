@@ -30,18 +30,18 @@ def observation(env, ref, ee_vel: np.ndarray) -> np.ndarray:
     """The 42-dim observation of :data:`hrc_gym.envs.hrc_env.OBS_LAYOUT` (non-finite entries 0)."""
     d, ix, meas = env.data, env.ix, env._meas
     obs = np.empty(42)
-    obs[0:6] = d.qpos[ix.arm_qpos]
-    obs[6:12] = d.qvel[ix.arm_qvel]
+    obs[0:6] = d.qpos[ix.arm_qpos_s]
+    obs[6:12] = d.qvel[ix.arm_qvel_s]
     obs[12:15] = d.site_xpos[ix.ee_site]
     obs[15:18] = ee_vel
     mujoco.mju_mat2Quat(obs[18:22], d.site_xmat[ix.ee_site])
     obs[22:25] = ref.p
     obs[25:28] = ref.v
-    obs[28:31] = d.qpos[ix.hand_qpos]
-    obs[31:34] = d.qvel[ix.hand_qvel]
+    obs[28:31] = d.qpos[ix.hand_qpos_s]
+    obs[31:34] = d.qvel[ix.hand_qvel_s]
     obs[34:37] = meas["F_h"]
     obs[37:40] = meas["T_h"]
-    obs[40] = float(np.mean(d.qpos[ix.finger_qpos]))
+    obs[40] = float(np.mean(d.qpos[ix.finger_qpos_s]))
     obs[41] = ref.u
     if not np.isfinite(obs).all():
         obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
@@ -55,15 +55,15 @@ def step_info(env, ref, diverged: str, ee_vel: np.ndarray, level: str) -> dict[s
     safety = env.monitor.evaluate(env.model, d, ix, env.contact.r_h, forces)
     info = {
         "time": env.t,
-        "q": d.qpos[ix.arm_qpos],
-        "qd": d.qvel[ix.arm_qvel],
-        "q_fingers": d.qpos[ix.finger_qpos],
-        "qd_fingers": d.qvel[ix.finger_qvel],
+        "q": d.qpos[ix.arm_qpos_s].copy(),
+        "qd": d.qvel[ix.arm_qvel_s].copy(),
+        "q_fingers": d.qpos[ix.finger_qpos_s].copy(),
+        "qd_fingers": d.qvel[ix.finger_qvel_s].copy(),
         "ee_pos": d.site_xpos[ix.ee_site].copy(),
         "ee_vel": ee_vel.copy(),
-        "hand_pos": d.qpos[ix.hand_qpos],
-        "hand_vel": d.qvel[ix.hand_qvel],
-        "hand_acc": d.qacc[ix.hand_qvel],
+        "hand_pos": d.qpos[ix.hand_qpos_s].copy(),
+        "hand_vel": d.qvel[ix.hand_qvel_s].copy(),
+        "hand_acc": d.qacc[ix.hand_qvel_s].copy(),
         "hand_holding": bool(env._cmd.holding),
         "contact_force": float(forces.max()),
         "F_h": meas["F_h"].copy(),
@@ -78,7 +78,7 @@ def step_info(env, ref, diverged: str, ee_vel: np.ndarray, level: str) -> dict[s
         "payload": env.grasp.payload,
         "diverged": diverged,  # "" or the reason the simulation diverged
         "protective_stop_active": env.protective_stop.active,
-    }  # (fancy-indexed arrays are new arrays already)
+    }
     if level == "lean":
         for key in ("cost", "cost_robot", "cost_human"):
             info[key] = safety[key]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -12,6 +13,11 @@ __all__ = ["HumanContext", "HandCommand", "as_vec3"]
 
 def as_vec3(x: object, what: str) -> np.ndarray:
     """Copy ``x`` to a finite float64 array of shape (3,); ValueError naming ``what`` otherwise."""
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (3,):  # the hot path (behaviours' commands)
+        arr = x.copy()
+        a0, a1, a2 = arr.tolist()
+        if math.isfinite(a0) and math.isfinite(a1) and math.isfinite(a2):
+            return arr
     try:
         arr = np.array(x, dtype=float)
     except (TypeError, ValueError) as exc:
