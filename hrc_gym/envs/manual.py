@@ -70,6 +70,13 @@ then on ``protective_stop_active`` is True, the action is ignored and the arm br
 standstill, until every joint has been under 0.01 rad/s for 0.5 s.
 With ``safety_filter=`` the filter adds its own fields (``filter_*``, ``barrier_*``,
 ``tau_nominal``, ``tau``; see :class:`hrc_gym.wrappers.SafetyFilter`).
+``info_level="lean"`` (for vectorised training) keeps only ``cost``, ``cost_robot``,
+``cost_human``, ``contact_force``, ``diverged``, ``time`` and what the safety filters and
+``UnifiedTaskController`` read (``q``, ``qd``, ``q_fingers``, ``qd_fingers``, ``payload``,
+``ee_pos``, ``ee_vel``, ``hand_pos``, ``hand_vel``, ``hand_acc``, ``hand_holding``, ``F_h``,
+``T_h``, ``p_d``, ``v_d``, ``a_d``, ``R_d``, ``w_d``, ``dw_d``, ``u_d``,
+``protective_stop_active``; :data:`hrc_gym.envs.step_info.LEAN_KEYS`), plus the filter's
+fields; the simulation, the monitor and the cost are the same at both levels.
 """
 
 COMMON_ARGS = """
@@ -83,6 +90,7 @@ COMMON_ARGS = """
 | ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` (a mapping) passes its arguments; the filter takes the env's ``body_region`` (a different ``filter_kwargs["body_region"]`` is an error) |
 | ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std), compensated by prediction and sphere inflation (``HumanTracker``); an error together with ``filter_kwargs["tracker"]`` |
 | ``action_scale`` | ``"torque"`` | ``"torque"`` (N m) or ``"normalized"`` (``[-1, 1]`` mapped to ``±tau_max``; a filter then takes the normalized nominal) |
+| ``info_level`` | ``"full"`` | ``"full"``: every ``info`` field above; ``"lean"``: the per-step fields a vector env, the metrics' cost, the filters and the controller need (above) — less to build and to send through a vector env's pipe |
 | ``render_mode`` | None | ``"rgb_array"``, ``"depth_array"`` (headless with ``MUJOCO_GL=egl``) or ``"human"`` |
 | ``width``, ``height`` | 640, 480 | frame size in pixels (ints > 0) |
 | ``camera_name`` | ``"side"`` | ``"side"``: the whole work cell (table, robot, the hand's workspace); ``"contact"``: follows the gripper, where most hand-robot contacts happen (the gripper capsule is drawn translucent, so the fingers show); ``"front"``: along -x at the robot |
