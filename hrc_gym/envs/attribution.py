@@ -80,14 +80,21 @@ def _rows(x, K: int) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _attribute(p_ref, a, b, r_r, r_h, touching, d, v, v_r, v_bar, forces, F_c, k, f_tol, v_tol, delta_r):
+def _attribute(p, p_prev, p_ref, touching, a, b, r_r, r_h, d, v, v_r, v_bar, forces, F_c, k, f_tol, v_tol, delta_r):
     """The per-step arithmetic of :meth:`ViolationAttribution.update` (compiled; same operations):
-    fills ``delta_r``, returns ``(max viol_r, max viol_h, max f_r, max f_h, robot, violated)``."""
+    updates the state ``p_ref`` (a new contact: the hand where it was a step ago, ``p_prev``),
+    ``touching`` and ``p_prev`` (to ``p``) in place, fills ``delta_r``, returns
+    ``(max viol_r, max viol_h, max f_r, max f_h, robot, violated)``."""
     zero = np.zeros(3)
     vr_max = vh_max = fr_max = fh_max = 0.0
     robot = violated = False
     for i in range(d.shape[0]):
-        if touching[i]:
+        now = d[i] < 0.0 or forces[i] > 0.0
+        if now and not touching[i]:
+            p_ref[i, 0], p_ref[i, 1], p_ref[i, 2] = p_prev[i, 0], p_prev[i, 1], p_prev[i, 2]
+        touching[i] = now
+        p_prev[i, 0], p_prev[i, 1], p_prev[i, 2] = p[i, 0], p[i, 1], p[i, 2]
+        if now:
             delta_r[i] = -_one_pair(p_ref[i], zero, zero, a[i], zero, zero, b[i], zero, zero, r_r[i], r_h[i])[5]
         else:
             delta_r[i] = 0.0
@@ -133,21 +140,15 @@ class ViolationAttribution:
         the region's ``F_c`` (N) and ``k`` (N/m), scalars or ``(K,)``.
         Returns the ``info`` fields of the module docstring."""
         p, a, b = (np.ascontiguousarray(x, dtype=float) for x in (p, a, b))
-        d, v, v_r, v_bar = (np.asarray(x, dtype=float) for x in (d, v, v_robot, v_bar))
-        forces = np.asarray(forces, dtype=float)
-        F_c, k = np.asarray(F_c, dtype=float), np.asarray(k, dtype=float)
+        v_r = v_robot
+        K = p.shape[0]
         if self._t is None or not time > self._t or self._p is None or self._p.shape != p.shape:
-            self._p, self._p_ref, self._touching = p.copy(), p.copy(), np.zeros(d.shape, bool)
+            self._p, self._p_ref, self._touching = p.copy(), p.copy(), np.zeros(K, bool)
         self._t = float(time)
-        touching = (d < 0.0) | (forces > 0.0)
-        start = touching & ~self._touching  # a new contact: the hand where it was a step ago
-        self._p_ref[start] = self._p[start]
-        K = d.shape[0]
         delta_r = np.empty(K)
-        r_r, r_h, F_c, k = (_rows(x, K) for x in (r_r, r_h, F_c, k))
-        vr, vh, fr, fh, robot, violated = _attribute(self._p_ref, a, b, r_r, r_h, touching, d, v, v_r, v_bar, forces,
-                                                     F_c, k, self.f_tol, self.v_tol, delta_r)
-        self._p, self._touching = p.copy(), touching
+        r_r, r_h, d, v, v_r, v_bar, forces, F_c, k = (_rows(x, K) for x in (r_r, r_h, d, v, v_r, v_bar, forces, F_c, k))
+        vr, vh, fr, fh, robot, violated = _attribute(p, self._p, self._p_ref, self._touching, a, b, r_r, r_h, d, v, v_r,
+                                                     v_bar, forces, F_c, k, self.f_tol, self.v_tol, delta_r)
         return {
             "approach_velocity_robot": v_r,
             "penetration_robot": delta_r,
