@@ -9,6 +9,7 @@ user manual.
 """
 from __future__ import annotations
 
+import math
 from typing import Any, Callable
 
 import mujoco
@@ -196,8 +197,15 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
     def _check_action(self, action) -> np.ndarray:
         """The action as joint torques (N m), clipped to the limits; ``action_scale="normalized"``
         maps [-1, 1] to ``±tau_max``."""
-        what = "action (normalized joint torques in [-1, 1])" if self.action_scale == "normalized" else "action (joint torques, N m)"
-        a = as_vector(action, 6, what, "joints")
+        if type(action) is np.ndarray and action.dtype == np.float32 and action.shape == (6,):  # a policy's action
+            a = action.astype(np.float64)
+            if not math.isfinite(a.sum()):
+                a = None  # as_vector names the non-finite entries
+        else:
+            a = None
+        if a is None:
+            what = "action (normalized joint torques in [-1, 1])" if self.action_scale == "normalized" else "action (joint torques, N m)"
+            a = as_vector(action, 6, what, "joints")
         if self.action_scale == "normalized":
             return np.minimum(np.maximum(a, -1.0), 1.0) * self.tau_max
         return np.minimum(np.maximum(a, -self.tau_max), self.tau_max)  # a new array (np.clip is 2x slower)
@@ -233,7 +241,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
             radii=self._radii,
             r_h=self.contact.r_h,
             contact_force=float(forces.max()),
-            in_contact_with=tuple(c for c, f in zip(names.CAPSULES, forces) if f > 0.0),
+            in_contact_with=tuple(c for c, f in zip(names.CAPSULES, forces.tolist()) if f > 0.0),
             task_time=self.task_time,
         )
 

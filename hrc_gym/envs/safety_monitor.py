@@ -112,27 +112,23 @@ class SafetyMonitor:
         # eqs. (5)-(6), the robot's part of v, and the rows J_r (monitor_kernels.pair_geometry)
         pair_geometry(data.site_xpos, data.cvel, data.subtree_com, data.cdof, *tree, sites, p, pv, ix.capsule_radii,
                       r_h, va, vb, t, n, d, v, v_robot, J_r)
-        in_contact = peak_forces > 0.0
         if self._contact_time is None or self._contact_time.shape[0] != K:
             self._contact_time = np.zeros(K)
-        self._contact_time = np.where(in_contact, self._contact_time + self.dt, 0.0)
-        quasi = self._contact_time > TRANSIENT_DURATION
-        if self.contact_type == "quasi_static" or self.hand_clamped(model, data, ix, r_h):
-            quasi[:] = True
-        off = model.pair_margin[ix.capsule_pairs] < 0.0  # HandContactModel.set_enabled(k, False)
-        kind = np.where(off, 2, quasi.astype(np.int64))  # rows of params: transient, quasi-static, grasped
+        all_quasi = self.contact_type == "quasi_static" or self.hand_clamped(model, data, ix, r_h)
         mujoco.mj_solveM(model, data, x, J_r)
-        boundary(J_r, x, d, kind, self.transient.per_row, params, 1.0 / self.transient.base.m_r, w, v_bar)
-        limit = np.where(quasi, self.region.F_c, self.transient.F_lim)
-        margin = v - v_bar
-        ratio = float(np.max(peak_forces / limit))
-        violated = bool(margin.min() < -self.v_tol or ratio > 1.0)
+        limit = np.empty(K)
+        # contact types, 1/m_r, v̄ and the force limits (monitor_kernels.boundary)
+        margin, ratio = boundary(J_r, x, d, v, np.ascontiguousarray(peak_forces, dtype=float), self._contact_time, self.dt,
+                                 TRANSIENT_DURATION, all_quasi, model.pair_margin, ix.capsule_pairs, self.transient.per_row,
+                                 params, 1.0 / self.transient.base.m_r, self.region.F_c, self.transient.F_lim, w, v_bar,
+                                 limit)
+        violated = bool(margin < -self.v_tol or ratio > 1.0)
         out = {
             "distances": d,
             "approach_velocity": v,
             "v_bar": v_bar,
-            "safety_margin": float(margin.min()),
-            "force_ratio": ratio,
+            "safety_margin": float(margin),
+            "force_ratio": float(ratio),
             "cost": 1.0 if violated else 0.0,
         }
         # --- attribution hook (hrc_gym/envs/attribution.py): the robot's part and the human's.
