@@ -42,7 +42,7 @@ import mujoco
 import numpy as np
 
 from hrc_gym.envs.scene_index import SceneIndex
-from hrc_gym.envs.step_kernels import hand_capsule_points
+from hrc_gym.envs.step_kernels import hand_capsule_points, normal_jacobian_rows, pair_stiffness
 
 IMPEDANCE = 0.01  # solimp d of every hand pair (module docstring: a spring, not a rigid contact)
 NEAR_CONTACT = 0.08  # m: pairs closer than this at the start of a control step are "near":
@@ -76,9 +76,12 @@ class HandContactModel:
         # D: MuJoCo's diagonal approximation of the pair's inverse inertia (its regulariser R)
         self._D = model.body_invweight0[index.hand_body, 0] + model.body_invweight0[index.capsule_bodies, 0]
         self._pairs = [int(p) for p in index.capsule_pairs]
-        self._bodies = [int(b) for b in index.capsule_bodies]
-        self._jacp = np.zeros((3, model.nv))
-        self._tmp = np.zeros(model.nv)
+        self._pairs_a = np.asarray(index.capsule_pairs, dtype=np.int64)
+        self._bodies_a = np.asarray(index.capsule_bodies, dtype=np.int64)
+        self._tree = tuple(np.ascontiguousarray(a, dtype=np.int64) for a in (
+            model.body_rootid, model.body_dofadr, model.body_dofnum, model.body_parentid, model.dof_parentid))
+        self._rows = np.zeros((len(index.capsule_geoms), model.nv))
+        self._x = np.zeros((len(index.capsule_geoms), model.nv))
         self._f6 = np.zeros(6)
         self.m_r = np.full(len(index.capsule_geoms), np.inf)
         self._margin = model.pair_margin[index.capsule_pairs].copy()
@@ -120,19 +123,19 @@ class HandContactModel:
 
     def update(self, near: np.ndarray) -> None:
         """Refresh ``k_mj`` of the pairs ``near`` (call before ``mj_step``; needs
-        ``mj_forward`` or a previous ``mj_step`` for positions and the factorised ``M``)."""
+        ``mj_forward`` or a previous ``mj_step`` for positions and the factorised ``M``):
+        ``m_r = 1 / (nᵀ J M⁻¹ Jᵀ n)`` at the capsule-surface point nearest to the hand (compiled:
+        :mod:`hrc_gym.envs.step_kernels`; one ``mj_solveM`` for all of them)."""
         if near.size == 0:
             return
         model, data = self.model, self.data
-        dist, n, surface = self.closest_points()
-        jacp, tmp = self._jacp, self._tmp
-        for k in near.tolist():
-            mujoco.mj_jac(model, data, jacp, None, surface[k], self._bodies[k])
-            Jn = n[k] @ jacp
-            mujoco.mj_solveM(model, data, tmp.reshape(1, -1), Jn.reshape(1, -1))
-            m_r = 1.0 / float(Jn @ tmp)
-            self.m_r[k] = m_r
-            self._set_pair(k, m_r)
+        _, n, surface = self.closest_points()
+        m = near.size
+        rows, x = self._rows[:m], self._x[:m]
+        normal_jacobian_rows(data.cdof, data.subtree_com, *self._tree, self._bodies_a, surface, n, near, rows)
+        mujoco.mj_solveM(model, data, x, rows)
+        pair_stiffness(rows, x, near, self.m_h, self.k, self.zeta, self.impedance, self._D, self._pairs_a, self.m_r,
+                       model.pair_solref)
 
     def measure(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per-capsule normal force (N), and the contact force (N) and moment about the

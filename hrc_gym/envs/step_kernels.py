@@ -62,3 +62,49 @@ def hand_capsule_points(site_xpos, sites, hand, radii, r_h, dist, normal, surfac
         surface[k, 0] = a[0] + t * (b[0] - a[0]) + radii[k] * n0
         surface[k, 1] = a[1] + t * (b[1] - a[1]) + radii[k] * n1
         surface[k, 2] = a[2] + t * (b[2] - a[2]) + radii[k] * n2
+
+
+@numba.njit(cache=True)
+def normal_jacobian_rows(cdof, subtree_com, body_root, body_dofadr, body_dofnum, body_parent, dof_parent, bodies, points,
+                         normals, idx, rows):
+    """``rows[j] = normals[k]ᵀ J_p(points[k])`` for ``k = idx[j]``: the translational Jacobian of
+    the point ``points[k]`` fixed to body ``bodies[k]`` (what ``mj_jac`` computes from ``cdof``
+    along the body's DOF chain) along the normal."""
+    for j in range(idx.shape[0]):
+        k = idx[j]
+        rows[j, :] = 0.0
+        body = bodies[k]
+        root = body_root[body]
+        o0 = points[k, 0] - subtree_com[root, 0]
+        o1 = points[k, 1] - subtree_com[root, 1]
+        o2 = points[k, 2] - subtree_com[root, 2]
+        n0, n1, n2 = normals[k, 0], normals[k, 1], normals[k, 2]
+        c0, c1, c2 = o1 * n2 - o2 * n1, o2 * n0 - o0 * n2, o0 * n1 - o1 * n0  # (point - com) x n
+        while body > 0 and body_dofnum[body] == 0:
+            body = body_parent[body]
+        if body == 0:
+            continue
+        i = body_dofadr[body] + body_dofnum[body] - 1
+        while i >= 0:
+            cd = cdof[i]
+            rows[j, i] = n0 * cd[3] + n1 * cd[4] + n2 * cd[5] + cd[0] * c0 + cd[1] * c1 + cd[2] * c2
+            i = dof_parent[i]
+
+
+@numba.njit(cache=True)
+def pair_stiffness(rows, x, idx, m_h, k, zeta, impedance, D, pairs, m_r, solref):
+    """For ``k_ = idx[j]``: the robot's effective mass ``m_r[k_] = 1 / (rows[j] . x[j])``
+    (``x = M⁻¹ rowsᵀ``) and the pair's ``solref = (-k_mj, -b_mj)`` of
+    :class:`hrc_gym.envs.contact_model.HandContactModel` (module docstring there)."""
+    for j in range(idx.shape[0]):
+        q = idx[j]
+        acc = 0.0
+        for c in range(rows.shape[1]):
+            acc += rows[j, c] * x[j, c]
+        mr = 1.0 / acc
+        m_r[q] = mr
+        A = 1.0 / m_h + (1.0 / mr if np.isfinite(mr) else 0.0)
+        d = impedance[q]
+        Ae = d * A + (1.0 - d) * D[q]
+        solref[pairs[q], 0] = -(k * Ae)
+        solref[pairs[q], 1] = -(2.0 * zeta * np.sqrt(k / A) * Ae)
