@@ -119,7 +119,7 @@ class HandContactModel:
     def near(dist: np.ndarray) -> np.ndarray:
         """Indices of the capsules whose distance ``dist`` (from :meth:`closest_points`) is
         within :data:`NEAR_CONTACT` of the hand."""
-        return np.flatnonzero(dist < NEAR_CONTACT)
+        return (dist < NEAR_CONTACT).nonzero()[0]
 
     def update(self, near: np.ndarray) -> None:
         """Refresh ``k_mj`` of the pairs ``near`` (call before ``mj_step``; needs
@@ -147,7 +147,7 @@ class HandContactModel:
         if data.ncon == 0:
             return per_capsule, F, T
         geom = data.contact.geom  # (ncon, 2): only the hand's contacts are visited
-        rows = np.flatnonzero((geom[:, 0] == ix.hand_geom) | (geom[:, 1] == ix.hand_geom))
+        rows = ((geom[:, 0] == ix.hand_geom) | (geom[:, 1] == ix.hand_geom)).nonzero()[0]
         if rows.size == 0:
             return per_capsule, F, T
         p_e = data.site_xpos[ix.ee_site]

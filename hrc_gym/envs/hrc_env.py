@@ -319,6 +319,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
             par = np.array([drv.m_h, drv.kp, drv.kd, drv.f_max, drv.v_max, drv.k_v])
             f_ee = cmd.force_ee if cmd.holding else self._f_ee
         stop = self.protective_stop
+        timestep = model.opt.timestep
         for s in range(self.frame_skip):
             ts = s * h
             if compiled:
@@ -336,12 +337,12 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
             self.contact.update(near)
             t_before = d.time
             mujoco.mj_step(model, d)
-            if d.time != t_before + model.opt.timestep:
+            if d.time != t_before + timestep:
                 auto_reset = True  # MuJoCo reset the state itself (bad qpos/qvel/qacc): end here
                 break
             stop.substep(d)
-            if near.size == 0:
-                continue  # no capsule within reach of the hand this control step: no contact
+            if near.size == 0 or d.ncon == 0:
+                continue  # no capsule within reach of the hand this control step, or no contact at all
             per_cap, F_s, T_s = self.contact.measure()
             np.maximum(peak, per_cap, out=peak)
             F_c += F_s / self.frame_skip  # the F/T sensor reports the mean over the control period
