@@ -101,7 +101,7 @@ def pair_stiffness(rows, x, idx, m_h, k, zeta, impedance, D, pairs, m_r, solref)
         acc = 0.0
         for c in range(rows.shape[1]):
             acc += rows[j, c] * x[j, c]
-        mr = 1.0 / acc
+        mr = 1.0 / acc if acc > 0.0 else np.inf  # a link that cannot move along n (e.g. on its joint axis)
         m_r[q] = mr
         A = 1.0 / m_h + (1.0 / mr if np.isfinite(mr) else 0.0)
         d = impedance[q]

@@ -49,3 +49,17 @@ def test_closest_points_kernel_equals_pair_kinematics():
                                                  np.full(K, env.contact.r_h))
         assert np.array_equal(dist, d_ref) and np.array_equal(n, -n_ref)
         np.testing.assert_array_equal(surface, a + t[:, None] * (b - a) + ix.capsule_radii[:, None] * n_ref)
+
+
+def test_stiffness_of_a_pair_whose_link_cannot_move_along_the_normal_is_the_hand_alone():
+    # The shoulder capsule on its own joint axis: n^T J = 0 exactly, m_r = inf, A = 1/m_h.
+    from hrc_gym.envs.step_kernels import pair_stiffness
+
+    rows, x = np.zeros((1, 4)), np.zeros((1, 4))
+    m_r, solref = np.zeros(2), np.zeros((3, 2))
+    imp, D = np.array([0.01, 0.01]), np.array([0.5, 0.7])
+    pair_stiffness(rows, x, np.array([1]), 5.6, 75000.0, 0.05, imp, D, np.array([0, 2]), m_r, solref)
+    A = 1.0 / 5.6
+    Ae = 0.01 * A + 0.99 * 0.7
+    assert m_r[1] == np.inf
+    np.testing.assert_allclose(solref[2], [-75000.0 * Ae, -2 * 0.05 * np.sqrt(75000.0 / A) * Ae], rtol=1e-15)
