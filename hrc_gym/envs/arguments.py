@@ -136,9 +136,9 @@ def divergence(data: mujoco.MjData, before: np.ndarray) -> str:
     ``before`` (:func:`warning_counts`; MuJoCo resets the state itself on bad qpos/qvel/qacc),
     or a non-finite position or velocity."""
     now = warning_counts(data)
-    new = np.flatnonzero(now > before)
-    if new.size:
-        return "mujoco warning: " + ", ".join(_warning_name(i) for i in new)
+    raised = now > before
+    if raised.any():
+        return "mujoco warning: " + ", ".join(_warning_name(i) for i in raised.nonzero()[0])
     # a finite sum means every entry is finite (the elementwise check only when it is not)
     if not math.isfinite(data.qpos.sum()) and not np.all(np.isfinite(data.qpos)):
         return "non-finite qpos"
