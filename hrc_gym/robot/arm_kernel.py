@@ -60,8 +60,9 @@ def joint_placements(q, parent, R0, t0, axis, R, o):
 
 
 @numba.njit(cache=True, inline="always")
-def _point(J, dJ, o, R, j, r, qd, p, Jp, vel, omega, acc, alpha):
-    """One point ``r`` (local) on the body of joint ``j`` (1-based): fill its outputs."""
+def _point(J, dJ, o, R, j, r, qd, p, Jp, vel, omega, acc, alpha, dJp, with_dJp):
+    """One point ``r`` (local) on the body of joint ``j`` (1-based): fill its outputs (and, if
+    ``with_dJp``, the matrix ``J̇_p``: column ``c`` is ``J̇_lin,c - ṗ x J_ang,c - p x J̇_ang,c``)."""
     n = qd.shape[0]
     s = j - 1
     for a in range(3):
@@ -99,6 +100,16 @@ def _point(J, dJ, o, R, j, r, qd, p, Jp, vel, omega, acc, alpha):
     acc[0] = a0 - (p1 * b2 - p2 * b1) - (v1 * w2 - v2 * w1)
     acc[1] = a1 - (p2 * b0 - p0 * b2) - (v2 * w0 - v0 * w2)
     acc[2] = a2 - (p0 * b1 - p1 * b0) - (v0 * w1 - v1 * w0)
+    if with_dJp:
+        for c in range(n):
+            if c < j:
+                ja0, ja1, ja2 = J[3, c], J[4, c], J[5, c]
+                da0, da1, da2 = dJ[3, c], dJ[4, c], dJ[5, c]
+                dJp[0, c] = dJ[0, c] - (v1 * ja2 - v2 * ja1) - (p1 * da2 - p2 * da1)
+                dJp[1, c] = dJ[1, c] - (v2 * ja0 - v0 * ja2) - (p2 * da0 - p0 * da2)
+                dJp[2, c] = dJ[2, c] - (v0 * ja1 - v1 * ja0) - (p0 * da1 - p1 * da0)
+            else:
+                dJp[0, c] = dJp[1, c] = dJp[2, c] = 0.0
 
 
 @numba.njit(cache=True)
@@ -136,12 +147,13 @@ def _spd_inverse(M, out):
 @numba.njit(cache=True)
 def arm_state(q, qd, M_upper, nle, J, dJ, damping, parent, R0, t0, axis, ee_joint, ee_local, ee_local_rot,
               cap_joint, cap_local, M, Minv, bias, qdd_free, ee_pos, ee_rot, ee_vel, ee_omega, J_v, J_w,
-              ee_acc, ee_alpha, cap_pos, cap_vel, cap_jac, cap_acc):
+              ee_acc, ee_alpha, cap_pos, cap_vel, cap_jac, cap_acc, cap_djac):
     """Fill every output of :class:`~hrc_gym.robot.RobotState` (module docstring).
 
     ``q, qd (n,)`` arm state; ``M_upper``, ``nle``, ``J``, ``dJ``: Pinocchio's ``data.M``,
     ``data.nle``, ``data.J``, ``data.dJ`` (full model; arm block used); capsule end
-    ``[k, e]`` sits at ``cap_local[k, e]`` on the body of joint ``cap_joint[k, e]``.
+    ``[k, e]`` sits at ``cap_local[k, e]`` on the body of joint ``cap_joint[k, e]``; ``cap_djac``
+    receives its ``J̇`` (the TV-ZCBF rows' ``ẇ``, :mod:`hrc_gym.safety.tvzcbf`).
     """
     n = q.shape[0]
     R = np.empty((n, 3, 3))
@@ -157,8 +169,8 @@ def arm_state(q, qd, M_upper, nle, J, dJ, damping, parent, R0, t0, axis, ee_join
         for b in range(n):
             acc -= Minv[a, b] * (nle[b] + damping[b] * qd[b])
         qdd_free[a] = acc
-    alpha, omega = np.empty(3), np.empty(3)
-    _point(J, dJ, o, R, ee_joint, ee_local, qd, ee_pos, J_v, ee_vel, ee_omega, ee_acc, ee_alpha)
+    alpha, omega, scratch = np.empty(3), np.empty(3), np.empty((3, n))
+    _point(J, dJ, o, R, ee_joint, ee_local, qd, ee_pos, J_v, ee_vel, ee_omega, ee_acc, ee_alpha, scratch, False)
     s = ee_joint - 1
     for a in range(3):
         for b in range(3):
@@ -168,7 +180,7 @@ def arm_state(q, qd, M_upper, nle, J, dJ, damping, parent, R0, t0, axis, ee_join
     for k in range(cap_joint.shape[0]):
         for e in range(2):
             _point(J, dJ, o, R, cap_joint[k, e], cap_local[k, e], qd, cap_pos[k, e], cap_jac[k, e], cap_vel[k, e],
-                   omega, cap_acc[k, e], alpha)
+                   omega, cap_acc[k, e], alpha, cap_djac[k, e], True)
 
 
 @numba.njit(cache=True)
@@ -184,8 +196,8 @@ def mass_points(q, M_upper, J, parent, R0, t0, axis, cap_joint, cap_local, M, Mi
             M[a, b] = M_upper[a, b] if a <= b else M_upper[b, a]
     _spd_inverse(M, Minv)
     zero, dJ = np.zeros(n), np.zeros_like(J)
-    vel, omega, acc, alpha = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    vel, omega, acc, alpha, scratch = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty((3, n))
     for k in range(cap_joint.shape[0]):
         for e in range(2):
             _point(J, dJ, o, R, cap_joint[k, e], cap_local[k, e], zero, cap_pos[k, e], cap_jac[k, e], vel, omega,
-                   acc, alpha)
+                   acc, alpha, scratch, False)

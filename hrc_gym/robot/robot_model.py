@@ -98,6 +98,7 @@ class RobotState:
     cap_vel: np.ndarray  # (K, 2, 3) m/s
     cap_jac: np.ndarray  # (K, 2, 3, n)
     cap_dJdq: np.ndarray  # (K, 2, 3) classical acceleration at q̈ = 0, m/s^2
+    cap_djac: np.ndarray  # (K, 2, 3, n) J̇ of the end points (d/dt cap_jac), m/s per rad
     q_extra: np.ndarray | None = None  # (n_extra,) finger state the state was evaluated at
     qd_extra: np.ndarray | None = None
 
@@ -166,6 +167,8 @@ class RobotModel:
         self.payload = 0.0
         self._last_state: RobotState | None = None
         self._geo = None  # buffers of inertia_geometry
+        self._cdata = None  # Pinocchio data and input buffers of coriolis_matrix
+        self._mdot: tuple | None = None  # memo of coriolis_matrix: (state, C)
 
     @property
     def n_capsules(self) -> int:
@@ -201,6 +204,7 @@ class RobotModel:
     def forget(self) -> None:
         """Drop the memo of the last :meth:`compute` (the next call evaluates afresh)."""
         self._last_key = None
+        self._mdot = None
 
     def compute(self, q, qd, q_extra=None, qd_extra=None, payload: float = 0.0) -> RobotState:
         """Evaluate every quantity at ``(q, q̇)`` (arm) and the finger state (default 0).
@@ -234,13 +238,13 @@ class RobotModel:
             q=qf[:n].copy(), qd=vf[:n].copy(), M=e((n, n)), Minv=e((n, n)), qdd_free=e(n), bias=e(n), damping=self.damping,
             ee_pos=e(3), ee_rot=e((3, 3)), ee_vel=e(3), ee_omega=e(3), J_v=e((3, n)), J_w=e((3, n)),
             ee_dJdq_v=e(3), ee_dJdq_w=e(3), cap_pos=e((K, 2, 3)), cap_vel=e((K, 2, 3)), cap_jac=e((K, 2, 3, n)),
-            cap_dJdq=e((K, 2, 3)), q_extra=qf[n:].copy(), qd_extra=vf[n:].copy(),
+            cap_dJdq=e((K, 2, 3)), cap_djac=e((K, 2, 3, n)), q_extra=qf[n:].copy(), qd_extra=vf[n:].copy(),
         )
         arm_state(
             st.q, st.qd, data.M, data.nle, data.J, data.dJ, self.damping, self._parent, self._R0, self._t0,
             self._axis, self._ee_joint, self._ee_local, self._ee_local_rot, self._cap_joint, self._cap_local,
             st.M, st.Minv, st.bias, st.qdd_free, st.ee_pos, st.ee_rot, st.ee_vel, st.ee_omega, st.J_v, st.J_w,
-            st.ee_dJdq_v, st.ee_dJdq_w, st.cap_pos, st.cap_vel, st.cap_jac, st.cap_dJdq,
+            st.ee_dJdq_v, st.ee_dJdq_w, st.cap_pos, st.cap_vel, st.cap_jac, st.cap_dJdq, st.cap_djac,
         )
         self._last_key, self._last_state = key, st
         return st
@@ -248,7 +252,7 @@ class RobotModel:
     def __getstate__(self) -> dict:
         # inertia_geometry's buffers hold numpy views of Pinocchio Data; a copy of a view no
         # longer aliases the copied Data, so they are dropped and rebuilt on first use.
-        return {**self.__dict__, "_geo": None}
+        return {**self.__dict__, "_geo": None, "_cdata": None, "_mdot": None}
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
@@ -274,6 +278,31 @@ class RobotModel:
         mass_points(q_arm, M_upper, J, self._parent, self._R0, self._t0, self._axis, self._cap_joint,
                     self._cap_local, M, Minv, cap_pos, cap_jac)
         return Minv, cap_pos, cap_jac
+
+    def coriolis_matrix(self, state: RobotState) -> np.ndarray:
+        """Pinocchio's Coriolis matrix ``C`` (nv, nv: arm, then fingers) at ``state``, with
+        ``C q̇ + G = bias`` and ``Ṁ = C + Cᵀ``. One ``computeCoriolisMatrix`` pass on a separate
+        Pinocchio data, memoised per state; a view of that data, overwritten by the next state."""
+        memo = self._mdot
+        if memo is not None and memo[0] is state:
+            return memo[1]
+        if self._cdata is None:
+            self._cdata = (self.model.createData(), np.zeros(self.model.nq), np.zeros(self.model.nv))
+        data, qf, vf = self._cdata
+        n = self.n
+        qf[:n], vf[:n] = state.q, state.qd
+        qf[n:] = 0.0 if state.q_extra is None else state.q_extra
+        vf[n:] = 0.0 if state.qd_extra is None else state.qd_extra
+        pin.computeCoriolisMatrix(self.model, data, qf, vf)
+        C = data.C
+        self._mdot = (state, C)
+        return C
+
+    def mass_matrix_rate(self, state: RobotState) -> np.ndarray:
+        """``Ṁ`` (n, n) of the arm block at ``state``: ``C + Cᵀ`` (skew-symmetry of ``Ṁ - 2C``),
+        the fingers moving at ``qd_extra`` (the TV-ZCBF rows' ``ẇ``, :mod:`hrc_gym.safety.tvzcbf`)."""
+        C = self.coriolis_matrix(state)[: self.n, : self.n]
+        return C + C.T
 
     def gravity(self, q, q_extra=None) -> np.ndarray:
         """``G(q)`` of eq. (1) for the arm joints (N m)."""

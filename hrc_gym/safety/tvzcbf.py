@@ -19,18 +19,19 @@ Beyond the paper (:mod:`hrc_gym.safety.contact_boundary`): ``v̄`` is the row's 
 ``v̄(d, w)`` with ``w = 1/m_r,i = A_i J_rᵀ`` (per-row effective mass, the default), continued
 inside contact so that it bounds the penetration. ``v̄`` then depends on the state through
 ``w``, and ``ḣ`` gains ``-(∂v̄/∂w) ẇ`` in the drift (it has no ``τ`` term: ``w`` depends on
-``(q, p_h)`` only). ``ẇ`` is a central *directional* difference along the motion,
+``(q, p_h)`` only). ``ẇ`` is exact (analytic), with ``u = J_r M⁻¹ = A_i``:
 
-    ẇ = (w(q + ε q̇, p_h + ε ṗ_h) - w(q - ε q̇, p_h - ε ṗ_h)) / 2ε,   ε = 1e-4 s
+    ẇ = 2 J̇_r uᵀ - u Ṁ uᵀ,    Ṁ = C + Cᵀ  (Pinocchio's Coriolis matrix, fingers moving too)
+    J̇_r = -ṅᵀ J_c - nᵀ (ṫ (J_b - J_a) + (1-t) J̇_a + t J̇_b),   J_c = (1-t) J_a + t J_b
+    ṅ = (I - n nᵀ) ṙ / ρ,   ṙ = g - ṫ e   (kernels.py: ``g``, ``ṫ``; ``ṫ = 0`` where ``t`` clamps)
 
-(the fingers move along ``q̇_f`` too). Why this and not the analytic
-``ẇ = 2 J̇_r M⁻¹ J_rᵀ - J_r M⁻¹ (C + Cᵀ) M⁻¹ J_rᵀ``: that needs the full ``J̇`` matrix of the
-closest point (``ṅ``, ``ṫ`` and both ends' ``J̇``) and a Coriolis-matrix pass; the difference
-needs two ``crba`` + Jacobian passes (:meth:`RobotModel.inertia_geometry`) and the same
-compiled pair kernel, so it cannot disagree with the row's own ``w``. Its error: ``w`` is
-smooth except where ``t`` clamps (measure zero); the truncation ``ε² |d³w/ds³| / 6`` with
-``|d³w/ds³| ~ |q̇|³ w`` is ~1e-9 w at 1 rad/s, the round-off ~1e-15 w / ε ~ 1e-11 w; both far
-below the 1e-6 of ``tests/safety/test_tvzcbf.py``, which checks the full ``ḣ`` against MuJoCo.
+with the end points' ``J̇`` from the robot model (``RobotState.cap_djac``): one
+``computeCoriolisMatrix`` pass and one compiled call. It replaced a central directional
+difference ``(w(q + ε q̇, p_h + ε ṗ_h) - w(q - ε q̇, p_h - ε ṗ_h)) / 2ε`` (two ``crba`` +
+Jacobian passes, :meth:`TVZCBFSet.w_dot_difference`, kept as the reference:
+``tests/safety/test_tvzcbf.py`` checks the two agree, and the full ``ḣ`` against MuJoCo to
+1e-6). ``w`` is smooth except where ``t`` clamps or ``ρ -> 0`` (measure zero; there ``ẇ`` is
+the one-sided rate with ``t`` or ``n`` held).
 
 In contact (``d < 0``) the row takes no credit for the hand accelerating away from the link
 (``n·p̈_h > 0`` is dropped from the drift): the tracked acceleration then contains the contact's
@@ -48,9 +49,9 @@ from hrc_gym.safety.barrier import ZeroingBarrier
 from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.contact_boundary import RowBoundary, row_boundary, row_v_c
 from hrc_gym.safety.iso15066 import Boundary
-from hrc_gym.safety.kernels import capsule_sphere_kinematics
+from hrc_gym.safety.kernels import RHO_EPS, _one_pair, capsule_sphere_kinematics
 
-W_DOT_STEP = 1e-4  # s, ε of the directional difference of w (module docstring)
+W_DOT_STEP = 1e-4  # s, ε of the reference directional difference of w (w_dot_difference)
 
 
 class TVZCBFSet(ZeroingBarrier):
@@ -102,8 +103,17 @@ class TVZCBFSet(ZeroingBarrier):
         self.holding = self._suspended = False
 
     def w_dot(self, ctx: SafetyContext) -> np.ndarray:
-        """``ẇ`` of every row by the central directional difference (module docstring)."""
-        rs, hands, eps = ctx.robot, ctx.hands, W_DOT_STEP
+        """``ẇ`` of every row, exact (module docstring)."""
+        rs, hands = ctx.robot, ctx.hands
+        out = np.empty(rs.cap_pos.shape[0] * hands.n)
+        _w_dot_exact(rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_djac, ctx.Minv, self.robot.coriolis_matrix(rs),
+                     hands.p, hands.v, self.capsule_radii, hands.r, out)
+        return out
+
+    def w_dot_difference(self, ctx: SafetyContext, eps: float = W_DOT_STEP) -> np.ndarray:
+        """``ẇ`` by the central directional difference with step ``eps`` s (the reference of
+        :meth:`w_dot`; its error falls as ``eps²``)."""
+        rs, hands = ctx.robot, ctx.hands
         qe, qde = rs.q_extra, rs.qd_extra
         plus = self.robot.inertia_geometry(rs.q + eps * rs.qd, None if qe is None else qe + eps * qde, slot=0)
         minus = self.robot.inertia_geometry(rs.q - eps * rs.qd, None if qe is None else qe - eps * qde, slot=1)
@@ -187,3 +197,47 @@ def _w_dot(Minv_p, cap_pos_p, cap_jac_p, Minv_m, cap_pos_m, cap_jac_m, hp, hv, e
     _inverse_mass(cap_pos_m, cap_jac_m, Minv_m, hp - eps * hv, r_r, r_h, w_m)
     for i in range(out.shape[0]):
         out[i] = (out[i] - w_m[i]) / (2.0 * eps)
+
+
+@numba.njit(cache=True)
+def _w_dot_exact(cap_pos, cap_vel, cap_jac, cap_djac, Minv, C, hp, hv, r_r, r_h, out):
+    """``ẇ = 2 J̇_r uᵀ - u Ṁ uᵀ = 2 (J̇_r uᵀ - u C uᵀ)``, ``u = J_r M⁻¹``, ``Ṁ = C + Cᵀ`` (``C`` the full
+    model's Coriolis matrix, arm block used), of every (capsule k, sphere s) row ``k * S + s``
+    (module docstring)."""
+    K, S, nq = cap_pos.shape[0], hp.shape[0], cap_jac.shape[3]
+    z3 = np.zeros(3)
+    Jr, dJr, u = np.empty(nq), np.empty(nq), np.empty(nq)
+    for k in range(K):
+        a, b, ad, bd = cap_pos[k, 0], cap_pos[k, 1], cap_vel[k, 0], cap_vel[k, 1]
+        Ja, Jb, dJa, dJb = cap_jac[k, 0], cap_jac[k, 1], cap_djac[k, 0], cap_djac[k, 1]
+        for s in range(S):
+            ti, rh, n0, n1, n2, _, _, _, tdi, _ = _one_pair(hp[s], hv[s], z3, a, ad, z3, b, bd, z3, r_r[k], r_h[s])
+            nd0 = nd1 = nd2 = 0.0
+            if rh >= RHO_EPS:  # ṙ = g - ṫ e, ṅ = (I - n nᵀ) ṙ / ρ
+                rd0 = hv[s, 0] - ad[0] - ti * (bd[0] - ad[0]) - tdi * (b[0] - a[0])
+                rd1 = hv[s, 1] - ad[1] - ti * (bd[1] - ad[1]) - tdi * (b[1] - a[1])
+                rd2 = hv[s, 2] - ad[2] - ti * (bd[2] - ad[2]) - tdi * (b[2] - a[2])
+                nr = n0 * rd0 + n1 * rd1 + n2 * rd2
+                nd0, nd1, nd2 = (rd0 - nr * n0) / rh, (rd1 - nr * n1) / rh, (rd2 - nr * n2) / rh
+            for c in range(nq):
+                j0 = Ja[0, c] + ti * (Jb[0, c] - Ja[0, c])
+                j1 = Ja[1, c] + ti * (Jb[1, c] - Ja[1, c])
+                j2 = Ja[2, c] + ti * (Jb[2, c] - Ja[2, c])
+                dj0 = tdi * (Jb[0, c] - Ja[0, c]) + dJa[0, c] + ti * (dJb[0, c] - dJa[0, c])
+                dj1 = tdi * (Jb[1, c] - Ja[1, c]) + dJa[1, c] + ti * (dJb[1, c] - dJa[1, c])
+                dj2 = tdi * (Jb[2, c] - Ja[2, c]) + dJa[2, c] + ti * (dJb[2, c] - dJa[2, c])
+                Jr[c] = -(n0 * j0 + n1 * j1 + n2 * j2)
+                dJr[c] = -(nd0 * j0 + nd1 * j1 + nd2 * j2) - (n0 * dj0 + n1 * dj1 + n2 * dj2)
+            acc = 0.0
+            for c in range(nq):
+                uc = 0.0
+                for m in range(nq):
+                    uc += Jr[m] * Minv[m, c]
+                u[c] = uc
+                acc += dJr[c] * uc
+            for c in range(nq):
+                sm = 0.0
+                for m in range(nq):
+                    sm += C[c, m] * u[m]
+                acc -= u[c] * sm  # u Ṁ uᵀ = 2 u C uᵀ
+            out[k * S + s] = 2.0 * acc

@@ -179,3 +179,20 @@ def test_repeated_state_is_memoised_and_fresh_states_do_not_alias(robot):
     s2 = robot.compute(q + 0.1, qd)
     assert s2 is not s1 and not np.shares_memory(s1.M, s2.M)
     np.testing.assert_array_equal(s1.M, M1)  # the earlier state is untouched
+
+
+def test_point_jacobian_rate_and_mass_matrix_rate_match_central_difference(robot):
+    """``cap_djac`` = d/dt cap_jac and ``mass_matrix_rate`` = d/dt M along (q̇, q̇_f), by a
+    central difference of the model itself (error ~ h²)."""
+    rng = np.random.default_rng(7)
+    q, qd = rng.uniform(-np.pi, np.pi, 6), rng.uniform(-1.5, 1.5, 6)
+    qf, qdf = rng.uniform(0.0, 0.04, robot.n_extra), rng.uniform(-0.3, 0.3, robot.n_extra)
+    s = robot.compute(q, qd, qf, qdf)
+    cap_djac, M_dot = s.cap_djac.copy(), robot.mass_matrix_rate(s).copy()
+    h = 1e-6
+    p = robot.compute(q + h * qd, qd, qf + h * qdf, qdf)
+    jp, Mp = p.cap_jac.copy(), p.M.copy()
+    m = robot.compute(q - h * qd, qd, qf - h * qdf, qdf)
+    assert np.abs((jp - m.cap_jac) / (2 * h) - cap_djac).max() < 1e-7 * max(1.0, np.abs(cap_djac).max())
+    assert np.abs((Mp - m.M) / (2 * h) - M_dot).max() < 1e-7 * max(1.0, np.abs(M_dot).max())
+    assert np.abs(cap_djac).max() > 0.1 and np.abs(M_dot).max() > 0.01

@@ -89,3 +89,30 @@ def test_predicted_h_dot_matches_simulation(robot, capsule, regime, effective_ma
     assert bool(clamped) == (regime == "end")
     assert pred_h == pytest.approx(h_mid, abs=1e-9)
     assert pred_hdot == pytest.approx(h_dot_fd - credit, rel=1e-6, abs=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_w_dot_exact_matches_central_difference(robot, seed):
+    """The analytic ẇ (2 J̇_r uᵀ - u Ṁ uᵀ) against the directional central difference of w,
+    at random states with moving fingers and several hand spheres (interior, ends, contact)."""
+    from hrc_gym.safety.context import HumanSpheres, SafetyContext
+
+    rng = np.random.default_rng(100 + seed)
+    q, qd = Q0 + rng.uniform(-0.6, 0.6, 6), rng.uniform(-1.5, 1.5, 6)
+    qf, qdf = rng.uniform(0.0, 0.04, robot.n_extra), rng.uniform(-0.3, 0.3, robot.n_extra)
+    s = robot.compute(q, qd, qf, qdf)
+    k = rng.integers(robot.n_capsules, size=4)
+    t = np.array([0.5, 1.3, -0.4, 0.3])  # interior, beyond b, beyond a, interior in contact
+    a, b = s.cap_pos[k, 0], s.cap_pos[k, 1]
+    off = rng.normal(size=(4, 3))
+    off[3] *= 0.5 * robot.capsule_radii[k[3]] / np.linalg.norm(off[3])  # inside the capsule
+    p = a + t[:, None] * (b - a) + np.r_[0.1, 0.1, 0.1, 1.0][:, None] * off
+    hands = HumanSpheres(p=p, v=rng.uniform(-1, 1, (4, 3)), a=np.zeros((4, 3)), r=np.full(4, R_H))
+    ctx = SafetyContext.build(s, np.zeros(3), np.zeros(3), hands)
+    tv = TVZCBFSet(RowBoundary(Boundary.paper()), robot.capsule_names, robot.capsule_radii, robot=robot)
+    exact = tv.w_dot(ctx)
+    err = [np.abs(tv.w_dot_difference(ctx, eps) - exact).max() / np.abs(exact).max() for eps in (1e-4, 1e-5, 1e-6)]
+    assert np.all(np.isfinite(exact)) and np.abs(exact).max() > 0.1  # a real rate (1/(kg s)), not zeros
+    assert err[2] < 1e-8  # measured <= 1.4e-9
+    # the difference converges to it as eps² (exact, not merely close): 10x smaller step, ~100x smaller error
+    assert 30 < err[0] / err[1] < 300
