@@ -24,6 +24,7 @@ class ForceKalman:
         self.dt = float(dt)
         self.F = np.array([[1.0, dt], [0.0, 1.0]])
         self.Q = q * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
+        self._q = (float(self.Q[0, 0]), float(self.Q[0, 1]), float(self.Q[1, 1]))
         self.r = float(r)
         self.reset()
 
@@ -31,16 +32,31 @@ class ForceKalman:
         self.x = np.zeros((2, 3))  # rows: F, Ḟ; columns: axes
         if F0 is not None:
             self.x[0] = np.asarray(F0, dtype=float)
-        self.P = np.diag([self.r, 1e4])
+        self._p = (self.r, 0.0, 1e4)  # the shared covariance (P00, P01, P11)
+
+    @property
+    def P(self) -> np.ndarray:
+        """The shared 2x2 state covariance."""
+        p00, p01, p11 = self._p
+        return np.array([[p00, p01], [p01, p11]])
 
     def update(self, z) -> tuple[np.ndarray, np.ndarray]:
-        """Feed one measurement (3,) N; return the estimates ``(F_h, Ḟ_h)``."""
+        """Feed one measurement (3,) N; return the estimates ``(F_h, Ḟ_h)``. The 2x2
+        covariance algebra (predict ``F P Fᵀ + Q``, gain ``K = P Hᵀ / S``, ``P - K H P``) is
+        written out in scalars."""
         z = np.asarray(z, dtype=float)
-        x = self.F @ self.x
-        P = self.F @ self.P @ self.F.T + self.Q
-        S = P[0, 0] + self.r
-        K = P[:, 0] / S
-        x = x + np.outer(K, z - x[0])
-        self.P = P - np.outer(K, P[0, :])
+        dt, (q00, q01, q11), (p00, p01, p11) = self.dt, self._q, self._p
+        f0 = self.x[0] + dt * self.x[1]  # x⁻ = F x
+        f1 = self.x[1]
+        m00 = p00 + 2.0 * dt * p01 + dt * dt * p11 + q00  # P⁻ = F P Fᵀ + Q
+        m01 = p01 + dt * p11 + q01
+        m11 = p11 + q11
+        S = m00 + self.r
+        k0, k1 = m00 / S, m01 / S
+        innov = z - f0
+        x = np.empty((2, 3))
+        x[0] = f0 + k0 * innov
+        x[1] = f1 + k1 * innov
+        self._p = (m00 - k0 * m00, m01 - k0 * m01, m11 - k1 * m01)
         self.x = x
         return x[0].copy(), x[1].copy()

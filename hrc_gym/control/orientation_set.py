@@ -18,13 +18,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from hrc_gym.control.task_set import _gain
+from hrc_gym._trusted import trusted
+from hrc_gym.control.kernels import orientation_rows
+from hrc_gym.control.task_set import _gain, _vec3
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
 
 
-def _skew(w: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+LABELS = ("orient_x", "orient_y", "orient_z")
 
 
 def quat_from_matrix(R: np.ndarray) -> tuple[float, np.ndarray]:
@@ -60,17 +61,11 @@ class OrientationSet:
         self.K_od, self.K_op = _gain(K_od, "K_od"), _gain(K_op, "K_op")
 
     def rows(self, ctx: SafetyContext, R_d, w_d, dw_d) -> Rows:
-        rs = ctx.robot
-        R_d = np.asarray(R_d, dtype=float)
-        w_d = np.asarray(w_d, dtype=float)
-        R = rs.ee_rot @ R_d.T
-        eta, e_o = quat_from_matrix(R)
-        w = rs.ee_omega - R @ w_d
-        E = 0.5 * (eta * np.eye(3) - _skew(e_o))
-        e_o_dot = E @ w
-        eta_dot = -0.5 * float(e_o @ w)
-        E_dot = 0.5 * (eta_dot * np.eye(3) - _skew(e_o_dot))
-        A = E @ rs.J_w @ ctx.Minv
-        drift_w = rs.J_w @ ctx.qdd0 + rs.ee_dJdq_w - _skew(w) @ R @ w_d - R @ np.asarray(dw_d, dtype=float)
-        a = E @ drift_w + E_dot @ w + self.K_od @ e_o_dot + self.K_op @ e_o
-        return Rows(A=A, a=a, labels=("orient_x", "orient_y", "orient_z"), equality=True, info={"e_o": e_o, "e_o_dot": e_o_dot})
+        rs, e = ctx.robot, np.empty
+        R_d = np.asarray(R_d, dtype=np.float64)
+        if R_d.shape != (3, 3):
+            raise ValueError(f"R_d must be a (3, 3) rotation matrix, got shape {R_d.shape}")
+        A, a, e_o, e_o_dot = e((3, rs.J_w.shape[1])), e(3), e(3), e(3)
+        orientation_rows(rs.J_w, ctx.Minv, ctx.qdd0, rs.ee_rot, rs.ee_omega, rs.ee_dJdq_w, R_d, _vec3(w_d), _vec3(dw_d),
+                         self.K_od, self.K_op, A, a, e_o, e_o_dot)  # compiled (control/kernels.py)
+        return trusted(Rows, A=A, a=a, labels=LABELS, equality=True, info={"e_o": e_o, "e_o_dot": e_o_dot})

@@ -13,8 +13,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from hrc_gym._trusted import trusted
+from hrc_gym.control.kernels import task_rows
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
+
+LABELS = ("task_x", "task_y", "task_z")
+
+
+def _vec3(x) -> np.ndarray:
+    x = np.asarray(x, dtype=np.float64)
+    if x.shape != (3,):
+        raise ValueError(f"expected a 3-vector, got shape {x.shape}")
+    return x
 
 
 def _gain(K, name: str) -> np.ndarray:
@@ -33,10 +44,8 @@ class TaskSet:
         self.K_m_inv = np.linalg.inv(self.K_m)
 
     def rows(self, ctx: SafetyContext, p_d, v_d, a_d) -> Rows:
-        rs = ctx.robot
-        e = rs.ee_pos - np.asarray(p_d, dtype=float)
-        e_dot = rs.ee_vel - np.asarray(v_d, dtype=float)
-        A = rs.J_v @ ctx.Minv
-        a = rs.J_v @ ctx.qdd0 + rs.ee_dJdq_v - np.asarray(a_d, dtype=float)
-        a = a + self.K_m_inv @ (self.K_d @ e_dot + self.K_p @ e - ctx.F_h)
-        return Rows(A=A, a=a, labels=("task_x", "task_y", "task_z"), equality=True, info={"e": e, "e_dot": e_dot})
+        rs, e = ctx.robot, np.empty
+        A, a, err, err_dot = e((3, rs.J_v.shape[1])), e(3), e(3), e(3)
+        task_rows(rs.J_v, ctx.Minv, ctx.qdd0, rs.ee_pos, rs.ee_vel, rs.ee_dJdq_v, _vec3(p_d), _vec3(v_d), _vec3(a_d),
+                  _vec3(ctx.F_h), self.K_m_inv, self.K_d, self.K_p, A, a, err, err_dot)  # compiled (control/kernels.py)
+        return trusted(Rows, A=A, a=a, labels=LABELS, equality=True, info={"e": err, "e_dot": err_dot})

@@ -40,17 +40,20 @@ Gains default to the paper's Table I. Reads only ``info`` (the robot's measureme
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from hrc_gym._trusted import trusted
+from hrc_gym.control import orientation_set, task_set
 from hrc_gym.control.kalman import ForceKalman
+from hrc_gym.control.kernels import eq33
 from hrc_gym.control.orientation_set import OrientationSet
-from hrc_gym.control.task_set import TaskSet, _gain
+from hrc_gym.control.task_set import TaskSet, _gain, _vec3
 from hrc_gym.motion import quintic_to_rest
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.robot import RobotModel
-from hrc_gym.safety.assemble import least_squares, problem
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.qp import QPProblem, QPResult, QPSolver
@@ -140,7 +143,7 @@ class UnifiedTaskController:
         p0, v0, a0 = (np.asarray(info[k], dtype=float) for k in ("p_d", "v_d", "a_d"))
         F_h = np.asarray(info["F_h"], dtype=float)
         _, F_dot = self.kalman.update(F_h)
-        f = float(np.linalg.norm(F_h))
+        f = math.sqrt(float(F_h @ F_h))
         physical = f >= (self.eps_F_exit if self.mode == 1 else self.eps_F)  # eq. (27), optional hysteresis
         t = float(info["time"])
         if physical:
@@ -166,7 +169,8 @@ class UnifiedTaskController:
             failed = info.get("filter_status", "optimal") in ("relaxed", "fallback") or info.get("protective_stop_active", False)
             recovering = self._recovering and t - self._t_release < self._blend
             self._recovering = recovering
-            if failed or (recovering and float(np.linalg.norm(p_e - p0 - off)) > self.recover_error):  # step 4
+            dev = p_e - p0 - off
+            if failed or (recovering and math.sqrt(float(dev @ dev)) > self.recover_error):  # step 4
                 self.offset = p_e - p0
                 v_e = np.asarray(info.get("ee_vel", v0), dtype=float)
                 self._offset_start, self._t_release, self._returning = self.offset.copy(), t, True
@@ -191,11 +195,20 @@ class UnifiedTaskController:
         s = r.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"), info.get("payload", 0.0))
         ctx = SafetyContext.build(s, info["F_h"], info["T_h"])
         p_d, v_d, a_d = self._reference(info)
-        task = self.task.rows(ctx, p_d, v_d, a_d)
-        orient = self.orientation.rows(ctx, info["R_d"], info["w_d"], info["dw_d"])
-        P, q = least_squares(task)
-        prob = problem(P, q, ineq=(), eq=(orient,), lb=-r.tau_max, ub=r.tau_max)
-        fallback = s.bias + s.damping * s.qd  # hold still against gravity if even the QP fails
-        res = self.qp.solve(prob, fallback=fallback)
+        R_d = np.asarray(info["R_d"], dtype=np.float64)
+        if R_d.shape != (3, 3):
+            raise ValueError(f"info['R_d'] must be a (3, 3) rotation matrix, got shape {R_d.shape}")
+        # T_t (eq. 26), T_c (eq. 32) and eq. (33)'s objective in one compiled call (control/kernels.py)
+        n, e, ts, os_ = r.n, np.empty, self.task, self.orientation
+        A_t, a_t, err, err_dot, A_c, a_c, e_o, e_o_dot = e((3, n)), e(3), e(3), e(3), e((3, n)), e(3), e(3), e(3)
+        P, q, b = e((n, n)), e(n), e(3)
+        eq33(s.J_v, s.J_w, ctx.Minv, ctx.qdd0, s.ee_pos, s.ee_vel, s.ee_rot, s.ee_omega, s.ee_dJdq_v, s.ee_dJdq_w,
+             _vec3(p_d), _vec3(v_d), _vec3(a_d), ctx.F_h, R_d, _vec3(info["w_d"]), _vec3(info["dw_d"]), ts.K_m_inv,
+             ts.K_d, ts.K_p, os_.K_od, os_.K_op, A_t, a_t, err, err_dot, A_c, a_c, e_o, e_o_dot, P, q, b)
+        task = trusted(Rows, A=A_t, a=a_t, labels=task_set.LABELS, equality=True, info={"e": err, "e_dot": err_dot})
+        orient = trusted(Rows, A=A_c, a=a_c, labels=orientation_set.LABELS, equality=True,
+                         info={"e_o": e_o, "e_o_dot": e_o_dot})
+        prob = QPProblem.trusted(P, q, e((0, n)), e(0), A_c, b, -r.tau_max, r.tau_max)
+        res = self.qp.solve(prob, fallback=lambda: s.bias + s.damping * s.qd)  # hold still if even the QP fails
         self.last = ControllerStep(res.x, ctx, task, orient, p_d, v_d, a_d, self.mode, prob, res)
         return res.x.copy()
