@@ -1,6 +1,7 @@
 """Benchmark: the filtered step (the hot path), per component and per QP solver.
 
     python baselines/bench_filter.py [--episodes 3] [--steps 300] [--runs 3] [--cpu -1|N] [--dump-qps]
+                                     [--pipeline-rounds 3]
 
 Scenario: Track-v0 with the EE sweeping 0.5 m in 1 s through a stopped hand, then a hand
 approaching the wrist (rows active on ~40% of the steps), the unified task controller as
@@ -20,6 +21,10 @@ nominal, the TV-ZCBF filter with the paper objective (eq. 30).
   the same loop after each env step. Its p99/p50 is what the machine (VM jitter, caches
   evicted by the simulator) does to a workload that never changes; read the filter's p99
   against it.
+* **Pipeline vs Pusher-v5** (``--pipeline-rounds``): steps/s of the whole loop (controller
+  + filter + env) for tvzcbf and ssm with DAQP and Clarabel and method I, each round next to
+  Gymnasium's Pusher-v5 with random actions in the same process (the ratio is what compares
+  across machines), and the controller's own time per call.
 * **Filter alone on recorded states** (``SafetyFilter.filter_torque``, no env in the timed
   loop, nothing shared): objective ``paper`` (the recorded controller steps) and ``task``
   (an arbitrary nominal torque, e.g. an RL policy); p99 per pass and of each state's
@@ -243,6 +248,58 @@ def _filter(env):
     return env
 
 
+def _pusher_steps(n: int) -> float:
+    """Gymnasium's Pusher-v5 with random actions (the issue's reference): steps/s over ``n`` steps."""
+    env = gym.make("Pusher-v5")
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+    rate = n / (time.perf_counter() - t0)
+    env.close()
+    return rate
+
+
+def _pipeline_steps(filter_name, solver, n_episodes, steps):
+    """The paper's pipeline (controller + filter + env): steps/s and the controller's time per call."""
+    n, wall, ctrl_t = 0, 0.0, []
+    for env, ctrl, seed in episodes(n_episodes, filter_name, solver):
+        _, info = env.reset(seed=seed)
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            t1 = time.perf_counter()
+            tau = ctrl(info)
+            ctrl_t.append(time.perf_counter() - t1)
+            _, _, _, _, info = env.step(tau)
+        wall += time.perf_counter() - t0
+        n += steps
+        env.close()
+    return n / wall, ctrl_t
+
+
+def pipeline_vs_pusher(n_episodes, steps, rounds=3):
+    """Interleaved rounds in this process: Pusher-v5 (random actions), then the pipeline with
+    every filter x solver; per round the pipeline's steps/s over Pusher's. Medians and ranges."""
+    cases = [("tvzcbf", "daqp"), ("tvzcbf", "clarabel"), ("ssm", "daqp"), ("ssm", "clarabel"), ("none", None)]
+    for f, s in cases:
+        _warm_up(f, s)
+    pusher, rate, ratio, ctrl_t = [], {c: [] for c in cases}, {c: [] for c in cases}, {c: [] for c in cases}
+    for _ in range(rounds):
+        pusher.append(_pusher_steps(2 * n_episodes * steps))
+        for c in cases:
+            r, t = _pipeline_steps(*c, n_episodes, steps)
+            rate[c].append(r)
+            ratio[c].append(r / pusher[-1])
+            ctrl_t[c].extend(t)
+    med = lambda v: {"median": float(np.median(v)), "min": float(np.min(v)), "max": float(np.max(v))}  # noqa: E731
+    return {"pusher_steps_per_s": med(pusher), "rounds": rounds,
+            "pipeline": {f"{f}, {s or '-'}": {"steps_per_s": med(rate[(f, s)]), "x_pusher": med(ratio[(f, s)]),
+                                              "controller": percentiles(ctrl_t[(f, s)])} for f, s in cases}}
+
+
 def pin_cpu(cpu: int) -> int | None:
     if cpu == -1 or not hasattr(os, "sched_setaffinity"):
         return None
@@ -288,6 +345,16 @@ def report(res) -> str:
     for name, r in res["replay"].items():
         mn = r["per_state_min"]
         lines.append(_row(name, r) + " " + ", ".join(f"{v:.0f}" for v in r["p99_per_pass_us"]) + f" | {mn['p50_us']:.0f}/{mn['p99_us']:.0f} |")
+    pp = res.get("pipeline")
+    if pp:
+        lines += ["", f"The paper's pipeline (UnifiedTaskController + filter + env) against Gymnasium's Pusher-v5 "
+                  f"(random actions, {pp['pusher_steps_per_s']['median']:.0f} steps/s), {pp['rounds']} interleaved rounds, "
+                  "median [min-max]:", "",
+                  "| filter, solver | steps/s | x Pusher-v5 | controller p50/p90/p99 µs |", "|---|---|---|---|"]
+        for name, r in pp["pipeline"].items():
+            c, x, v = r["controller"], r["x_pusher"], r["steps_per_s"]
+            lines.append(f"| {name} | {v['median']:.0f} | {x['median']:.3f} [{x['min']:.3f}-{x['max']:.3f}] | "
+                         f"{c['p50_us']:.0f}/{c['p90_us']:.0f}/{c['p99_us']:.0f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -298,6 +365,7 @@ def main() -> None:
     ap.add_argument("--cpu", type=int, default=None, help="CPU to pin to (default: the last allowed; -1: none)")
     ap.add_argument("--runs", type=int, default=3, help="in-loop runs of the default solver (per-step minimum)")
     ap.add_argument("--dump-qps", action="store_true")
+    ap.add_argument("--pipeline-rounds", type=int, default=3, help="rounds of the pipeline vs Pusher-v5 (0: skip)")
     args = ap.parse_args()
     res = {"cpu": pin_cpu(args.cpu), "solvers": {}}
     problems = [] if args.dump_qps else None
@@ -315,6 +383,8 @@ def main() -> None:
     res["default_p99_over_p50"] = default["p99_us"] / default["p50_us"]
     records = record(args.episodes, args.steps)
     res["replay"] = {f"{s}, {o}": replay(records, s, o) for s in (DEFAULT_SOLVER, "clarabel") for o in ("paper", "task")}
+    if args.pipeline_rounds:
+        res["pipeline"] = pipeline_vs_pusher(args.episodes, args.steps, args.pipeline_rounds)
     text = report(res)
     print(text)
     RESULTS.mkdir(exist_ok=True)

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
+from hrc_gym._trusted import trusted
 from hrc_gym.assets import asset_path
 from hrc_gym.robot import names
 from hrc_gym.robot.arm_kernel import arm_state, joint_placements, mass_points
@@ -234,9 +235,9 @@ class RobotModel:
         pin.nonLinearEffects(model, data, qf, vf)  # data.nle = C q̇ + G
         pin.computeJointJacobiansTimeVariation(model, data, qf, vf)  # kinematics, data.J (WORLD), data.dJ
         e = np.empty
-        st = RobotState(
-            q=qf[:n].copy(), qd=vf[:n].copy(), M=e((n, n)), Minv=e((n, n)), qdd_free=e(n), bias=e(n), damping=self.damping,
-            ee_pos=e(3), ee_rot=e((3, 3)), ee_vel=e(3), ee_omega=e(3), J_v=e((3, n)), J_w=e((3, n)),
+        st = trusted(  # a RobotState without the dataclass __init__ (every field set here)
+            RobotState, q=qf[:n].copy(), qd=vf[:n].copy(), M=e((n, n)), Minv=e((n, n)), qdd_free=e(n), bias=e(n),
+            damping=self.damping, ee_pos=e(3), ee_rot=e((3, 3)), ee_vel=e(3), ee_omega=e(3), J_v=e((3, n)), J_w=e((3, n)),
             ee_dJdq_v=e(3), ee_dJdq_w=e(3), cap_pos=e((K, 2, 3)), cap_vel=e((K, 2, 3)), cap_jac=e((K, 2, 3, n)),
             cap_dJdq=e((K, 2, 3)), cap_djac=e((K, 2, 3, n)), q_extra=qf[n:].copy(), qd_extra=vf[n:].copy(),
         )
