@@ -195,6 +195,7 @@ class QPSolver:
         # keeps the remembered active set, so it continues with the same stages and results.
         state = self.__dict__.copy()
         del state["_backend"]
+        state["_robust"] = None  # likewise (rebuilt when first needed)
         return state
 
     def __setstate__(self, state: dict) -> None:

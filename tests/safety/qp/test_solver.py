@@ -149,6 +149,21 @@ def test_every_solver_survives_infeasible(name):
     assert np.all(np.isfinite(r.x)) and np.all(np.abs(r.x) <= 10)
 
 
+@pytest.mark.parametrize("name", KNOWN)
+def test_every_solver_deep_copies_after_a_relaxed_solve(name):
+    """gym.make deep-copies filter kwargs (the controller's QPSolver): a solver whose relaxed
+    path built the robust Clarabel fallback must still copy (proxqp did not) and keep solving."""
+    import copy
+    import pickle
+
+    _skip_absent(name)
+    qp = QPSolver(name, shortcut=False)
+    qp.solve(contradiction(), np.full(N, 3.0))
+    for c in (copy.deepcopy(qp), pickle.loads(pickle.dumps(qp))):
+        r = c.solve(contradiction(), np.full(N, 3.0))
+        assert r.status in ("relaxed", "fallback") and np.all(np.isfinite(r.x))
+
+
 def test_infeasible_equality_rows_are_relaxed():
     A = np.eye(N)[:2]  # τ0 = 50 is outside the box ±10
     pb = QPProblem.make(np.eye(N), np.zeros(N), -10 * np.ones(N), 10 * np.ones(N),
