@@ -365,11 +365,12 @@ def main() -> None:
     ap.add_argument("--cpu", type=int, default=None, help="CPU to pin to (default: the last allowed; -1: none)")
     ap.add_argument("--runs", type=int, default=3, help="in-loop runs of the default solver (per-step minimum)")
     ap.add_argument("--dump-qps", action="store_true")
+    ap.add_argument("--solvers", nargs="+", default=None, help="in-loop solvers (default: every installed one)")
     ap.add_argument("--pipeline-rounds", type=int, default=3, help="rounds of the pipeline vs Pusher-v5 (0: skip)")
     args = ap.parse_args()
     res = {"cpu": pin_cpu(args.cpu), "solvers": {}}
     problems = [] if args.dump_qps else None
-    order = [DEFAULT_SOLVER] + [s for s in SOLVERS if s != DEFAULT_SOLVER]
+    order = [DEFAULT_SOLVER] + [s for s in (args.solvers or SOLVERS) if s != DEFAULT_SOLVER]
     for solver in order:
         res["solvers"][solver] = in_loop("tvzcbf", solver, args.episodes, args.steps, problems if solver == DEFAULT_SOLVER else None)
     res["no_filter"] = in_loop("none", None, args.episodes, args.steps)
