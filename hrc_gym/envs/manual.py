@@ -65,7 +65,8 @@ transient one), else 0 — the safe-RL convention — split into
 Protective stop (:class:`~hrc_gym.envs.protective_stop.ProtectiveStop`, as a UR controller
 does): a joint faster than its speed limit (180 deg/s) at any physics substep sets
 ``protective_stop`` to ``{"joint", "speed", "limit", "time"}`` (the fastest joint over its limit,
-rad/s) on every step in which one was over it (else None); from
+rad/s) on every step in which one was over it (else ``{}``, falsy: one type, so vector envs can
+stack it); from
 then on ``protective_stop_active`` is True, the action is ignored and the arm brakes to
 standstill, until every joint has been under 0.01 rad/s for 0.5 s.
 With ``safety_filter=`` the filter adds its own fields (``filter_*``, ``barrier_*``,

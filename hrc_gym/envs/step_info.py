@@ -117,6 +117,6 @@ def step_info(env, ref, diverged: str, ee_vel: np.ndarray, level: str) -> dict[s
         "block_in_hand": env.grasp.in_hand is not None,
         "payload": info["payload"],
         "diverged": diverged,
-        "protective_stop": env._stop_event,
+        "protective_stop": env._stop_event or {},  # {} (not None): vector envs stack it as a dict
         "protective_stop_active": info["protective_stop_active"],
     }

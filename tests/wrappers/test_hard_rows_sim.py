@@ -51,7 +51,7 @@ def test_chasing_hand_at_2_m_s_keeps_speed_and_table_limits(filter_name, link):
     # 5.1 rad/s): then the env's protective stop flags it and brakes the arm.
     if over.size:
         assert steps[over[0]][0]["contact_force"] > 0.0
-        assert all(steps[k][0]["protective_stop"] is not None for k in over)
+        assert all(steps[k][0]["protective_stop"] for k in over)
     assert min(dist for _, dist in steps) > 0.0
     for i, _ in steps:
         assert i["filter_hard_slack"] < 1e-6 or i["filter_status"] != "optimal"
@@ -83,7 +83,7 @@ def test_position_limits_hold_under_a_pushing_nominal():
         tau = robot.gravity(info["q"]) + 200.0 * (target - info["q"]) - 20.0 * info["qd"]
         _, _, _, _, info = env.step(tau)
         q3.append(info["q"][2])
-        assert info["protective_stop"] is None
+        assert info["protective_stop"] == {}
     assert max(q3) <= robot.q_max[2] - 0.05 + 0.01  # the 0.05 rad margin, up to the zero-order hold
     assert max(q3) > robot.q_max[2] - 0.2  # it did get there
 
