@@ -4,14 +4,13 @@ Every episode runs the paper's unified task controller as the nominal policy (wi
 scenario's ``CONTROLLER_KWARGS``) behind the chosen filter, records its ``info`` with
 :class:`~hrc_gym.metrics.EpisodeRecorder` and scores it with
 :func:`~hrc_gym.metrics.episode_metrics`. Episodes are independent, so they run in a
-process pool (``jobs``), which is how sweeps scale out.
+pool of worker processes or on Ray (:mod:`hrc_gym.parallel`: ``backend``, ``jobs``,
+``address``), which is how sweeps scale out; every backend gives the same metrics.
 """
 from __future__ import annotations
 
 import csv
 import json
-import os
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -121,10 +120,15 @@ def _job(args):
 
 
 def run_bench(scenarios, filters, seeds, jobs: int = 1, max_steps: int | None = None, progress: bool = True,
-              record_human: bool = False):
-    """Run every (scenario, filter, seed); returns the list of ``(record, metrics)``.
-    ``record_human``: each record keeps the human's hand log in ``record["hand"]`` (what
-    ``hrc-gym bench --failures`` writes as :class:`~hrc_gym.adversary.failure.FailureCase`)."""
+              record_human: bool = False, backend: str | None = None, address: str | None = None):
+    """Run every (scenario, filter, seed); returns the list of ``(record, metrics)`` in that
+    order. ``backend`` (:data:`hrc_gym.parallel.BACKENDS`; default ``"process"`` if ``jobs > 1``
+    else ``"serial"``) runs the episodes with ``jobs`` workers, on the Ray cluster at
+    ``address`` for ``"ray"``. ``record_human``: each record keeps the human's hand log in
+    ``record["hand"]`` (what ``hrc-gym bench --failures`` writes as
+    :class:`~hrc_gym.adversary.failure.FailureCase`)."""
+    from hrc_gym.parallel import run_jobs
+
     for f in filters:
         if f not in FILTERS:
             from hrc_gym.errors import UnknownNameError
@@ -132,21 +136,10 @@ def run_bench(scenarios, filters, seeds, jobs: int = 1, max_steps: int | None = 
             raise UnknownNameError("safety filter", f, FILTERS)
     tasks = [(resolve_scenario(s), f, int(seed), max_steps, record_human)
              for s in scenarios for f in filters for seed in seeds]
-    from tqdm import tqdm
-
-    bar = tqdm(total=len(tasks), desc="hrc-gym bench", unit="episode", disable=not progress)
-    results = []
-    if jobs <= 1:
-        for t in tasks:
-            results.append(_job(t))
-            bar.update()
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            for r in pool.map(_job, tasks):
-                results.append(r)
-                bar.update()
-    bar.close()
-    return results
+    if backend is None:
+        backend = "process" if jobs > 1 else "serial"
+    return run_jobs(_job, tasks, backend=backend, workers=jobs, address=address,
+                    progress="hrc-gym bench" if progress else False)
 
 
 TABLE_FIELDS = (
@@ -232,4 +225,6 @@ def write_figures(results, out: Path) -> list[str]:
 
 
 def default_jobs() -> int:
-    return max(1, min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1, 4))
+    from hrc_gym.parallel import available_cores
+
+    return min(available_cores(), 4)

@@ -16,7 +16,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from hrc_gym.cli_types import int_at_least, positive_float, scenario
+from hrc_gym.cli_types import add_backend_arguments, backend_of, int_at_least, positive_float, scenario
 
 import numpy as np
 
@@ -81,7 +81,7 @@ def _bench(args: argparse.Namespace) -> int:
     if args.failures:
         _writable_dir(Path(args.failures), "--failures")
     results = bench.run_bench(args.scenarios, args.filters, range(args.seeds), jobs=args.jobs, max_steps=args.max_steps,
-                              record_human=bool(args.failures))
+                              record_human=bool(args.failures), backend=backend_of(args), address=args.address)
     if args.failures:
         _write_failures(results, Path(args.failures))
     paths = bench.write_outputs(results, out)
@@ -196,7 +196,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--scenarios", nargs="+", type=scenario, default=list(SHORT), help=f"default: all ({scenarios})")
     b.add_argument("--filters", nargs="+", default=list(DEFAULT_FILTERS), choices=sorted(FILTERS))
     b.add_argument("--seeds", type=at_least_1, default=2, help="seeds 0..N-1 per (scenario, filter) (default 2)")
-    b.add_argument("--jobs", type=at_least_1, default=default_jobs(), help="worker processes (default: cores, max 4)")
+    b.add_argument("--jobs", type=at_least_1, default=default_jobs(), help="worker processes / Ray CPUs (default: cores, max 4)")
+    add_backend_arguments(b)
     b.add_argument("--max-steps", type=at_least_1, default=None, help="cap episode length (default: the scenario's)")
     b.add_argument("--out", default="results/bench", help="output folder (default results/bench)")
     b.add_argument("--no-figures", action="store_true")

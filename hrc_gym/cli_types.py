@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import numpy as np
 
-__all__ = ["int_at_least", "positive_float", "scenario"]
+__all__ = ["add_backend_arguments", "int_at_least", "positive_float", "scenario"]
 
 
 def int_at_least(low: int):
@@ -41,3 +41,22 @@ def scenario(text: str) -> str:
         return bench.resolve_scenario(text)
     except UnknownNameError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--backend serial|process|ray`` and ``--address`` (:mod:`hrc_gym.parallel`); with
+    ``--jobs`` they say where the episodes run. ``--address`` alone implies ``--backend ray``."""
+    from hrc_gym.parallel import BACKENDS
+
+    parser.add_argument("--backend", choices=BACKENDS, default=None,
+                        help="where the episodes run (default: process if --jobs > 1, else serial; "
+                             "ray: a local Ray of --jobs CPUs, or the cluster at --address)")
+    parser.add_argument("--address", default=None, metavar="ADDR",
+                        help='a running Ray cluster ("auto", "ray://host:10001"); implies --backend ray')
+
+
+def backend_of(args: argparse.Namespace) -> str | None:
+    """The backend the ``--backend``/``--address`` arguments ask for (None: the default)."""
+    if args.backend is None and args.address is not None:
+        return "ray"
+    return args.backend

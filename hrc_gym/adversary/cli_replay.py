@@ -67,6 +67,7 @@ FILTER_NAMES = ("tvzcbf", "ssm", "none")
 
 def run_evaluate(args: argparse.Namespace) -> int:
     from hrc_gym.adversary.evaluate import evaluate, format_markdown, write_figures, write_results
+    from hrc_gym.cli_types import backend_of
 
     pairs = [p.split("=", 1) for p in args.policy or []]
     if any(len(p) != 2 or p[0] not in args.filters and p[0] not in ("tvzcbf", "ssm", "none") for p in pairs):
@@ -88,7 +89,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
         print("note: the 'policy' behaviour (PolicyHuman) is not installed: the learned columns are skipped",
               file=sys.stderr)
     rows, episodes, cases = evaluate(args.filters, args.scenarios, seeds=args.seeds, budget=args.budget,
-                                     policies=policies, jobs=args.jobs, seed=args.seed)
+                                     policies=policies, jobs=args.jobs, seed=args.seed,
+                                     backend=backend_of(args), address=args.address)
     out = Path(args.out)
     meta = {"filters": args.filters, "scenarios": args.scenarios, "seeds": args.seeds, "budget": args.budget,
             "policies": {k: (v["path"] if isinstance(v, dict) else v) for k, v in policies.items()}, "jobs": args.jobs, "seed": args.seed}
@@ -107,7 +109,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
 def add_parser(sub) -> None:
     """Add the ``replay`` and ``evaluate`` subcommands to ``hrc-gym``'s subparsers."""
     from hrc_gym.bench import DEFAULT_FILTERS, SHORT
-    from hrc_gym.cli_types import int_at_least, scenario
+    from hrc_gym.cli_types import add_backend_arguments, int_at_least, scenario
     from hrc_gym.wrappers import FILTERS
 
     r = sub.add_parser("replay", help="re-run a failure case (JSON) bit for bit; exit 0 on match, 1 on mismatch")
@@ -127,7 +129,8 @@ def add_parser(sub) -> None:
     e.add_argument("--trust", action="store_true", help="load --policy files outside the committed ones (SB3 zips "
                                                         "unpickle Python objects: only for files you trust)")
     e.add_argument("--no-learned", action="store_true", help="no learned adversaries (the default uses the committed ones)")
-    e.add_argument("--jobs", type=int_at_least(1), default=2)
+    e.add_argument("--jobs", type=int_at_least(1), default=2, help="worker processes / Ray CPUs (default 2)")
+    add_backend_arguments(e)
     e.add_argument("--seed", type=int_at_least(0), default=0)
     e.add_argument("--out", default="baselines/results")
     e.add_argument("--figures", default="docs/adversary")

@@ -90,10 +90,14 @@ def _policy_available() -> bool:
 
 def evaluate(filters=("tvzcbf", "ssm", "none"), scenarios=("track", "approach", "handguide", "pickplace"),
              seeds: int = 3, budget: int = 4000, humans=HUMANS, policies: dict | None = None,
-             jobs: int = 2, seed: int = 0, stop_after: int = 100, progress: bool = True):
+             jobs: int = 2, seed: int = 0, stop_after: int = 100, progress: bool = True,
+             backend: str | None = None, address: str | None = None):
     """Run the evaluation; returns ``(rows, episodes, cases)``: the table rows (:data:`COLUMNS`),
     every episode result (with ``filter``, ``scenario``, ``human``) and every FailureCase found.
-    ``policies``: ``{trained_against_filter: policy path}`` for the learned columns."""
+    ``policies``: ``{trained_against_filter: policy path}`` for the learned columns. Episodes
+    run on ``backend`` (:mod:`hrc_gym.parallel`; default ``"process"`` if ``jobs > 1`` else
+    ``"serial"``) with ``jobs`` workers (``address``: a Ray cluster); the results do not
+    depend on the backend."""
     from hrc_gym.bench import resolve_scenario
     from hrc_gym.errors import UnknownNameError
 
@@ -106,10 +110,11 @@ def evaluate(filters=("tvzcbf", "ssm", "none"), scenarios=("track", "approach", 
         columns += [f"learned:{k}" for k in policies]
     from tqdm import tqdm
 
-    from concurrent.futures import ProcessPoolExecutor
+    from hrc_gym.parallel import JobRunner
 
     bar = tqdm(total=len(filters) * len(env_ids) * len(columns), desc="hrc-gym evaluate", disable=not progress)
-    pool = ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
+    backend = backend or ("process" if jobs > 1 else "serial")
+    pool = JobRunner(backend, workers=jobs, address=address) if backend != "serial" else None
     try:
         rows, episodes, cases = _run(filters, env_ids, columns, seeds, budget, policies, pool, seed, stop_after, bar)
     finally:

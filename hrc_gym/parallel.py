@@ -1,0 +1,164 @@
+"""Independent jobs (episodes, attacks, soak chunks) on one core, many processes or a Ray cluster.
+
+``run_jobs(fn, jobs, backend=..., workers=..., address=...)`` returns ``[fn(j) for j in
+jobs]`` in the order of ``jobs``, whichever backend ran them:
+
+* ``"serial"`` — this process, one job after the other (what a debugger wants).
+* ``"process"`` — a :class:`~concurrent.futures.ProcessPoolExecutor` of ``workers`` processes
+  (default: the cores this process may use) started with ``spawn``: a worker imports
+  ``fn``'s module afresh, so nothing of the parent's threads (Numba, torch, OpenMP) or
+  MuJoCo state is inherited, and the same code runs on Linux, macOS and Windows.
+* ``"ray"`` — Ray tasks of one CPU each: on the cluster at ``address`` (``"auto"`` or
+  ``"ray://host:10001"``) if given, else on a local Ray started with ``num_cpus=workers``
+  and shut down afterwards. A Ray already initialised in this process is used as it is and
+  left running. Needs the ``ray`` extra (``pip install "hrc_gym[ray]"``).
+
+``fn`` must be a module-level (picklable) function and each job picklable; every job is
+seeded by its own arguments, so the backends give identical results (``tests/test_parallel.py``).
+For many calls on one pool (a search's generations), use :class:`JobRunner` as a context
+manager: its :meth:`JobRunner.map` has the signature of ``Executor.map`` and returns a list.
+"""
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+__all__ = ["BACKENDS", "JobRunner", "run_jobs", "available_cores"]
+
+BACKENDS = ("serial", "process", "ray")
+RAY_MISSING = 'backend "ray" needs Ray: pip install "hrc_gym[ray]" (or pip install "ray>=2.40,<3")'
+
+
+def available_cores() -> int:
+    """Cores this process may run on (its CPU affinity where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+def _check(backend: str, workers: int | None, address: str | None) -> None:
+    from hrc_gym.errors import UnknownNameError
+
+    if backend not in BACKENDS:
+        raise UnknownNameError("backend", backend, BACKENDS)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"workers must be an int >= 1 or None (the cores: {available_cores()}); got {workers!r}")
+    if address is not None and backend != "ray":
+        raise ValueError(f"address is only for backend='ray' (a Ray cluster); got address={address!r} with backend={backend!r}")
+
+
+class JobRunner:
+    """A pool of one backend (see the module docstring), reused across :meth:`map` calls.
+
+    ``with JobRunner("process", workers=2) as pool: pool.map(fn, jobs)``; ``shutdown()``
+    stops the workers (and a local Ray this runner started)."""
+
+    def __init__(self, backend: str = "serial", *, workers: int | None = None, address: str | None = None) -> None:
+        _check(backend, workers, address)
+        self.backend, self.address = backend, address
+        self.workers = workers if workers is not None else available_cores()
+        self._pool: ProcessPoolExecutor | None = None
+        self._ray = None  # the ray module, once connected
+        self._ray_started = False
+        self._remote: dict = {}
+        if backend == "ray":
+            self._connect_ray()
+
+    # -- Ray ------------------------------------------------------------------------------
+    def _connect_ray(self) -> None:
+        try:
+            import ray
+        except ImportError:
+            raise ImportError(RAY_MISSING) from None
+        if not ray.is_initialized():
+            kwargs = {"include_dashboard": False, "logging_level": "ERROR", "log_to_driver": True}
+            if self.address is not None:
+                try:
+                    ray.init(address=self.address, **kwargs)
+                except ConnectionError as exc:
+                    raise ConnectionError(f"no Ray cluster at address={self.address!r}: {exc}") from None
+            else:
+                # Workers import the package from where this process does (a source checkout too).
+                path = os.pathsep.join(p for p in (os.getcwd(), os.environ.get("PYTHONPATH", "")) if p)
+                ray.init(num_cpus=self.workers, runtime_env={"env_vars": {"PYTHONPATH": path}}, **kwargs)
+            self._ray_started = True
+        self._ray = ray
+
+    def _ray_map(self, fn: Callable, jobs: Sequence, progress) -> list:
+        ray = self._ray
+        remote = self._remote.get(fn)
+        if remote is None:
+            remote = self._remote[fn] = ray.remote(num_cpus=1, max_retries=0)(fn)
+        refs = [remote.remote(j) for j in jobs]
+        index = {ref: i for i, ref in enumerate(refs)}
+        out: list = [None] * len(refs)
+        pending = list(refs)
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            for ref in done:
+                out[index[ref]] = ray.get(ref)
+                progress.update()
+        return out
+
+    # -- processes --------------------------------------------------------------------------
+    def _process_map(self, fn: Callable, jobs: Sequence, progress) -> list:
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"))
+        futures = {self._pool.submit(fn, j): i for i, j in enumerate(jobs)}
+        out: list = [None] * len(jobs)
+        try:
+            for fut in as_completed(futures):
+                out[futures[fut]] = fut.result()
+                progress.update()
+        except BaseException:
+            for fut in futures:
+                fut.cancel()
+            raise
+        return out
+
+    def map(self, fn: Callable, jobs: Iterable, *, progress: bool = False, desc: str | None = None) -> list:
+        """``[fn(j) for j in jobs]``, run on this runner's backend, in the order of ``jobs``."""
+        from tqdm import tqdm
+
+        jobs = list(jobs)
+        with tqdm(total=len(jobs), desc=desc or getattr(fn, "__name__", "jobs"), unit="job", disable=not progress) as bar:
+            if self.backend == "serial" or not jobs:
+                out = []
+                for j in jobs:
+                    out.append(fn(j))
+                    bar.update()
+                return out
+            if self.backend == "process":
+                return self._process_map(fn, jobs, bar)
+            return self._ray_map(fn, jobs, bar)
+
+    def shutdown(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(cancel_futures=True)
+            self._pool = None
+        if self._ray_started and self._ray is not None:
+            self._ray.shutdown()
+            self._ray_started = False
+        self._remote.clear()
+
+    def __enter__(self) -> JobRunner:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.shutdown()
+
+
+def run_jobs(fn: Callable, jobs: list, *, backend: str = "serial", workers: int | None = None,
+             address: str | None = None, progress: bool | str = False) -> list:
+    """``[fn(j) for j in jobs]`` on ``backend`` (``"serial"``, ``"process"`` or ``"ray"``) with
+    ``workers`` processes / Ray CPUs (default: the cores; a process pool never starts more
+    workers than jobs), ``address`` of a Ray cluster; results in the order of ``jobs``.
+    ``progress``: a tqdm bar on stderr (a string: with that label). A job's exception is raised here."""
+    _check(backend, workers, address)
+    jobs = list(jobs)
+    if backend == "process":
+        workers = max(1, min(workers or available_cores(), len(jobs) or 1))
+    with JobRunner(backend, workers=workers, address=address) as runner:
+        return runner.map(fn, jobs, progress=bool(progress), desc=progress if isinstance(progress, str) else None)
