@@ -1,6 +1,8 @@
 """The ``hrc-gym`` command.
 
   hrc-gym bench             every scenario x {tvzcbf, ssm, none} x 2 seeds: table, JSON/CSV, figures
+                            (--jobs N worker processes; --backend ray [--address ADDR] for Ray)
+  hrc-gym perf              steps/s against Gymnasium's Pusher-v5, components, vector scaling
   hrc-gym render SCENARIO   an MP4 (or GIF) of one episode, headless
   hrc-gym demo              a short scripted Track-v0 rollout ending in a hand-robot contact
 
@@ -90,6 +92,19 @@ def _bench(args: argparse.Namespace) -> int:
     print(f"\nper-episode metrics: {paths['json']} and {paths['csv']}; table: {paths['summary']}")
     for f in figs:
         print(f"figure: {f}")
+    return 0
+
+
+def _perf(args: argparse.Namespace) -> int:
+    from hrc_gym import perf
+
+    out = Path(args.out)
+    _writable_dir(out, "--out")
+    result = perf.run_perf(rounds=args.rounds, steps=args.steps, vec_steps=args.vec_steps, ppo_steps=args.ppo_steps,
+                           quick=args.quick)
+    paths = perf.write_outputs(result, out)
+    print(paths["md"].read_text())
+    print(f"all numbers: {paths['json']}; table: {paths['md']}")
     return 0
 
 
@@ -189,7 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = _Parser(prog="hrc-gym", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
-    sub = p.add_subparsers(dest="command", required=True, metavar="{bench,render,demo}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{bench,perf,render,demo,replay,evaluate,attack}")
     at_least_1, seed = int_at_least(1), int_at_least(0)
     scenarios = ", ".join(SHORT.values())
     b = sub.add_parser("bench", help="scenarios x filters x seeds: metrics table, JSON/CSV, figures")
@@ -203,6 +218,14 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--no-figures", action="store_true")
     b.add_argument("--failures", default=None, metavar="DIR", help="write a FailureCase JSON per episode with a robot-caused violation")
     b.set_defaults(func=_bench)
+    pf = sub.add_parser("perf", help="speed harness: steps/s vs Gymnasium Pusher-v5, components, vector scaling")
+    pf.add_argument("--rounds", type=at_least_1, default=5, help="interleaved rounds (default 5)")
+    pf.add_argument("--steps", type=at_least_1, default=400, help="control steps per case per round (default 400)")
+    pf.add_argument("--vec-steps", type=at_least_1, default=2000, help="env steps of the make_vec cases (default 2000)")
+    pf.add_argument("--ppo-steps", type=at_least_1, default=4096, help="env steps of each PPO learn (default 4096)")
+    pf.add_argument("--quick", action="store_true", help="a few steps of everything (checks the harness; no real numbers)")
+    pf.add_argument("--out", default="baselines/results", help="folder for perf.json and perf.md (default baselines/results)")
+    pf.set_defaults(func=_perf)
     r = sub.add_parser("render", help="an MP4/GIF of one episode (headless, MUJOCO_GL=egl)")
     r.add_argument("scenario", type=scenario, help=f"one of {scenarios}")
     r.add_argument("--filter", default="tvzcbf", choices=sorted(FILTERS))

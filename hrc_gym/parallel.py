@@ -5,9 +5,11 @@ jobs]`` in the order of ``jobs``, whichever backend ran them:
 
 * ``"serial"`` — this process, one job after the other (what a debugger wants).
 * ``"process"`` — a :class:`~concurrent.futures.ProcessPoolExecutor` of ``workers`` processes
-  (default: the cores this process may use) started with ``spawn``: a worker imports
-  ``fn``'s module afresh, so nothing of the parent's threads (Numba, torch, OpenMP) or
-  MuJoCo state is inherited, and the same code runs on Linux, macOS and Windows.
+  (default: the cores this process may use). Workers never inherit the caller's threads
+  (Numba, torch, OpenMP) or MuJoCo state: they are forked from a clean ``forkserver`` that
+  has imported ``hrc_gym`` and ``fn``'s module once (POSIX; ``spawn`` elsewhere), so a pool
+  starts in about a second instead of ~5 s of imports per spawned worker. As with ``spawn``, a
+  script that uses it needs the ``if __name__ == "__main__":`` guard.
 * ``"ray"`` — Ray tasks of one CPU each: on the cluster at ``address`` (``"auto"`` or
   ``"ray://host:10001"``) if given, else on a local Ray started with ``num_cpus=workers``
   and shut down afterwards. A Ray already initialised in this process is used as it is and
@@ -49,6 +51,16 @@ def _check(backend: str, workers: int | None, address: str | None) -> None:
         raise ValueError(f"address is only for backend='ray' (a Ray cluster); got address={address!r} with backend={backend!r}")
 
 
+def _context(fn: Callable):
+    """``forkserver`` preloading ``hrc_gym`` and ``fn``'s module where there is one, else ``spawn``."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    module = getattr(fn, "__module__", None)
+    ctx.set_forkserver_preload(["hrc_gym"] + ([module] if module and module != "__main__" else []))
+    return ctx
+
+
 class JobRunner:
     """A pool of one backend (see the module docstring), reused across :meth:`map` calls.
 
@@ -81,8 +93,11 @@ class JobRunner:
                     raise ConnectionError(f"no Ray cluster at address={self.address!r}: {exc}") from None
             else:
                 # Workers import the package from where this process does (a source checkout too).
-                path = os.pathsep.join(p for p in (os.getcwd(), os.environ.get("PYTHONPATH", "")) if p)
-                ray.init(num_cpus=self.workers, runtime_env={"env_vars": {"PYTHONPATH": path}}, **kwargs)
+                src = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+                path = os.pathsep.join(p for p in (src, os.environ.get("PYTHONPATH", "")) if p)
+                # Ray starts its workers at nice 15 by default; at 0 they compete like a process pool's.
+                ray.init(num_cpus=self.workers, runtime_env={"env_vars": {"PYTHONPATH": path}},
+                         _system_config={"worker_niceness": 0}, **kwargs)
             self._ray_started = True
         self._ray = ray
 
@@ -105,7 +120,7 @@ class JobRunner:
     # -- processes --------------------------------------------------------------------------
     def _process_map(self, fn: Callable, jobs: Sequence, progress) -> list:
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"))
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_context(fn))
         futures = {self._pool.submit(fn, j): i for i, j in enumerate(jobs)}
         out: list = [None] * len(jobs)
         try:

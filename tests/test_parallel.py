@@ -96,6 +96,8 @@ def test_cli_backend_arguments(monkeypatch, capsys, tmp_path):
 
     args = build_parser().parse_args(["bench", "--backend", "ray", "--address", "auto", "--jobs", "2"])
     assert (args.backend, args.address, args.jobs) == ("ray", "auto", 2)
+    args = build_parser().parse_args(["evaluate", "--backend", "process", "--jobs", "2"])
+    assert (args.backend, args.address, args.jobs) == ("process", None, 2)
     with pytest.raises(SystemExit) as exc:
         main(["bench", "--backend", "dask"])
     assert exc.value.code == 2
