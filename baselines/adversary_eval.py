@@ -4,7 +4,8 @@ CEM slow, CEM iso, learned (every committed policy, hrc_gym/adversary/policies/*
     python baselines/adversary_eval.py            # ~10-15 min on 2 cores (jobs=2)
 
 Writes baselines/results/adversary_eval.{json,md}, docs/adversary/*.png and the failure cases
-found to results/adversary_cases/ (git-ignored; ~20 MB). Same as ``hrc-gym evaluate --policy F=PATH ...``.
+found to results/adversary_cases/ (git-ignored; ~20 MB). Same as ``hrc-gym evaluate --policy F=PATH ...``;
+further arguments pass through, e.g. ``--jobs 4 --backend ray`` (or ``--address auto`` for a running cluster).
 """
 from __future__ import annotations
 
