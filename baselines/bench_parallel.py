@@ -1,6 +1,6 @@
 """Scale-out of ``hrc-gym bench`` episodes: serial vs ``process`` (N) vs local ``ray`` (N).
 
-    python baselines/bench_parallel.py [--workers 2] [--rounds 2] [--max-steps 600]
+    python baselines/bench_parallel.py [--workers 2] [--rounds 2] [--max-steps 600 | 0 for whole episodes] [--out F]
 
 One sweep (4 scenarios x {tvzcbf, ssm, none} x 1 seed) per backend, in interleaved rounds,
 each from a cold start (a new pool / a new local Ray, as ``hrc-gym bench`` does). Per run:
@@ -37,9 +37,13 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--rounds", type=int, default=2)
-    ap.add_argument("--max-steps", type=int, default=600)
+    ap.add_argument("--max-steps", type=int, default=600, help="cap per episode (0: whole episodes)")
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "parallel_scaling.json"))
     args = ap.parse_args()
-    tasks = [(bench.resolve_scenario(s), f, 0, args.max_steps, False) for s in bench.BY_SHORT for f in bench.DEFAULT_FILTERS]
+    import gymnasium as gym
+
+    tasks = [(bench.resolve_scenario(s), f, 0, args.max_steps or None, False) for s in bench.BY_SHORT for f in bench.DEFAULT_FILTERS]
+    tasks.sort(key=lambda t: -min(gym.spec(t[0]).max_episode_steps, args.max_steps or 10**9))  # as run_bench: longest first
     runs: dict[str, list] = {"serial": [], "process": [], "ray": []}
     for r in range(args.rounds):
         for backend in runs:
@@ -62,7 +66,7 @@ def main() -> None:
            "autogroup": Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip()
            if Path("/proc/sys/kernel/sched_autogroup_enabled").exists() else None,
            "runs": runs, "summary": summary}
-    out = Path(__file__).parent / "results" / "parallel_scaling.json"
+    out = Path(args.out)
     out.write_text(json.dumps(res, indent=1) + "\n")
     for b, s in summary.items():
         print(f"{b:8s} wall {s['wall_s']:6.1f} s ({s['speedup_wall']:.2f}x)  busiest-worker CPU {s['busiest_cpu_s']:6.1f} s "

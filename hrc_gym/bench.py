@@ -138,8 +138,18 @@ def run_bench(scenarios, filters, seeds, jobs: int = 1, max_steps: int | None = 
              for s in scenarios for f in filters for seed in seeds]
     if backend is None:
         backend = "process" if jobs > 1 else "serial"
-    return run_jobs(_job, tasks, backend=backend, workers=jobs, address=address,
-                    progress="hrc-gym bench" if progress else False)
+    # Longest episodes first (PickPlace's 3600 steps last would leave one worker finishing
+    # alone); the results come back in the order of ``tasks``.
+    import gymnasium as gym
+
+    length = {t[0]: min(gym.spec(t[0]).max_episode_steps or 0, max_steps or 10**9) for t in tasks}
+    order = sorted(range(len(tasks)), key=lambda i: -length[tasks[i][0]])
+    out = run_jobs(_job, [tasks[i] for i in order], backend=backend, workers=jobs, address=address,
+                   progress="hrc-gym bench" if progress else False)
+    results: list = [None] * len(tasks)
+    for i, r in zip(order, out):
+        results[i] = r
+    return results
 
 
 TABLE_FIELDS = (

@@ -67,6 +67,15 @@ def _commit() -> str | None:
         return None
 
 
+def _autogroup() -> bool | None:
+    """Linux's autogroup scheduler shares the CPU between sessions: a session's vector-env
+    workers then get one session's share while other sessions are busy."""
+    try:
+        return Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip() == "1"
+    except OSError:
+        return None
+
+
 def machine_info() -> dict:
     cpu = platform.processor()
     try:
@@ -78,6 +87,7 @@ def machine_info() -> dict:
     return {"platform": platform.platform(), "cpu": cpu, "cores": os.cpu_count(),
             "usable_cores": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count(),
             "load_avg_at_start": list(load) if load else None, "python": platform.python_version(),
+            "sched_autogroup": _autogroup(),
             "versions": _versions(), "commit": _commit()}
 
 
@@ -111,6 +121,9 @@ def format_markdown(result: dict) -> str:
     lines += ["", f"Vector cases ({v['env']} + {v['safety_filter']}, random normalized actions, info_level "
                   f"`{v['info_level']}`{'; ' + v['note'] if v['note'] else ''}):", "",
               "| case | one env [steps/s] | 2 workers [env-steps/s] | speedup |", "|---|---|---|---|"]
+    if m.get("sched_autogroup") and (m["load_avg_at_start"] or [0])[0] > m["usable_cores"]:
+        lines[-4] = lines[-4][:-1] + ("; Linux autogroup scheduling is on and the machine was loaded: this session's"
+                                      " workers shared one session's CPU share, so these speedups are not the machine's):")
     for k, label in (("make_vec_async", "gymnasium.make_vec(2, async)"), ("sb3_ppo", "SB3 PPO learn, SubprocVecEnv(2)")):
         x = v[k]
         lines.append(f"| {label} | {_f(x['one_env_steps_per_s'], '{:.0f}')} | {_f(x['vec_steps_per_s'], '{:.0f}')} | "
