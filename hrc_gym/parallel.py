@@ -51,6 +51,21 @@ def _check(backend: str, workers: int | None, address: str | None) -> None:
         raise ValueError(f"address is only for backend='ray' (a Ray cluster); got address={address!r} with backend={backend!r}")
 
 
+def _reachable(address: str, timeout: float = 5.0) -> None:
+    """Fail fast on a ``host:port`` / ``ray://host:port`` nobody listens at (``ray.init`` would
+    retry for minutes); ``"auto"`` and other forms are left to Ray."""
+    import socket
+
+    hostport = address.split("://", 1)[1] if address.startswith("ray://") else address
+    host, sep, port = hostport.rpartition(":")
+    if not sep or not port.isdigit():
+        return
+    try:
+        socket.create_connection((host or "127.0.0.1", int(port)), timeout=timeout).close()
+    except OSError as exc:
+        raise ConnectionError(f"no Ray cluster at address={address!r}: {exc.strerror or exc}") from None
+
+
 def _context(fn: Callable):
     """``forkserver`` preloading ``hrc_gym`` and ``fn``'s module where there is one, else ``spawn``."""
     if "forkserver" not in multiprocessing.get_all_start_methods():
@@ -87,6 +102,7 @@ class JobRunner:
         if not ray.is_initialized():
             kwargs = {"include_dashboard": False, "logging_level": "ERROR", "log_to_driver": True}
             if self.address is not None:
+                _reachable(self.address)
                 try:
                     ray.init(address=self.address, **kwargs)
                 except ConnectionError as exc:

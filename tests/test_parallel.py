@@ -85,6 +85,18 @@ def test_bad_arguments_name_the_valid_choices():
         run_jobs(abs, [1], backend="process", address="auto")
 
 
+def test_unreachable_ray_address_fails_fast():
+    pytest.importorskip("ray")
+    import socket
+
+    with socket.socket() as sock:  # a port nobody listens at: bound, never listening
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+        for address in (f"127.0.0.1:{port}", f"ray://127.0.0.1:{port}"):
+            with pytest.raises(ConnectionError, match=f"no Ray cluster at address='{address}'"):
+                run_jobs(abs, [1], backend="ray", address=address)
+
+
 def test_missing_ray_says_how_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
     with pytest.raises(ImportError, match=r'pip install "hrc_gym\[ray\]"'):
