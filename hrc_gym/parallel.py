@@ -112,7 +112,9 @@ class JobRunner:
                 src = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
                 path = os.pathsep.join(p for p in (src, os.environ.get("PYTHONPATH", "")) if p)
                 # Ray starts its workers at nice 15 by default; at 0 they compete like a process pool's.
-                ray.init(num_cpus=self.workers, runtime_env={"env_vars": {"PYTHONPATH": path}},
+                # address="local": always a new instance (plain ray.init() would join a cluster
+                # named in RAY_ADDRESS or left in /tmp/ray/ray_current_cluster).
+                ray.init(address="local", num_cpus=self.workers, runtime_env={"env_vars": {"PYTHONPATH": path}},
                          _system_config={"worker_niceness": 0}, **kwargs)
             self._ray_started = True
         self._ray = ray
