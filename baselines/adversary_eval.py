@@ -1,5 +1,6 @@
 """The adversarial evaluation on its defaults: 3 filters x 4 scenarios x {scripted, random,
-CEM slow, CEM iso, learned (every committed policy, hrc_gym/adversary/policies/*<filter>*.zip)}.
+CEM slow, CEM iso, learned (hrc_gym/adversary/policies/<filter>_approach.zip), learned-slow
+(<filter>_approach_slow.zip, trained within HumanLimits.slow())}.
 
     python baselines/adversary_eval.py            # ~10-15 min on 2 cores (jobs=2)
 
@@ -20,10 +21,10 @@ POLICIES = ROOT / "hrc_gym" / "adversary" / "policies"
 if __name__ == "__main__":
     args = ["evaluate", "--out", str(ROOT / "baselines" / "results"), "--figures", str(ROOT / "docs" / "adversary"),
             "--cases", str(ROOT / "results" / "adversary_cases")]  # ~20 MB: not committed
-    for f in ("tvzcbf", "ssm", "none"):
-        found = sorted(POLICIES.glob(f"*{f}*.zip")) if POLICIES.is_dir() else []
-        if found:
-            args += ["--policy", f"{f}={found[0]}"]
+    for regime, suffix in (("", ""), ("slow:", "_slow")):  # learned:<f>, then learned-slow:<f>
+        for f in ("tvzcbf", "ssm", "none"):
+            if (POLICIES / f"{f}_approach{suffix}.zip").is_file():
+                args += ["--policy", f"{regime}{f}={POLICIES / f'{f}_approach{suffix}.zip'}"]
     t = time.time()
     rc = main(args + sys.argv[1:])
     print(f"wall time {time.time() - t:.0f} s")

@@ -69,18 +69,26 @@ def run_evaluate(args: argparse.Namespace) -> int:
     from hrc_gym.adversary.evaluate import evaluate, format_markdown, write_figures, write_results
 
     pairs = [p.split("=", 1) for p in args.policy or []]
-    if any(len(p) != 2 or p[0] not in args.filters and p[0] not in ("tvzcbf", "ssm", "none") for p in pairs):
-        raise ValueError(f"argument --policy: expected FILTER=PATH with FILTER one of tvzcbf, ssm, none; got {args.policy}")
-    from hrc_gym.adversary.trust import committed_policies, resolve_policy
+    if any(len(p) != 2 or p[0].removeprefix("slow:") not in FILTER_NAMES for p in pairs):
+        raise ValueError(f"argument --policy: expected FILTER=PATH or slow:FILTER=PATH with FILTER one of "
+                         f"tvzcbf, ssm, none; got {args.policy}")
+    from hrc_gym.adversary.limits import HumanLimits
+    from hrc_gym.adversary.trust import committed_policies, policy_record, resolve_policy
 
-    if not pairs and not args.no_learned:  # default: the committed adversaries, one per filter they were trained on
-        pairs = [[name.split("_", 1)[0], name] for name in committed_policies() if name.split("_", 1)[0] in FILTER_NAMES]
+    if not pairs and not args.no_learned:  # default: the committed adversaries, one per filter and regime
+        pairs = [[("slow:" if name.endswith("_slow") else "") + name.split("_", 1)[0], name]
+                 for name in committed_policies() if name.split("_", 1)[0] in FILTER_NAMES]
     policies = {}
     for k, path in pairs:  # checked before any work: a committed name, or a file (with --trust)
         try:
             resolved = resolve_policy(path, trusted=args.trust)
         except (FileNotFoundError, ValueError) as exc:
             raise ValueError(f"argument --policy: {exc}") from None
+        slow = policy_record(resolved).get("limits") == HumanLimits.slow().to_dict()
+        if slow != k.startswith("slow:"):  # the column names the regime the policy's hand keeps
+            raise ValueError(f"argument --policy: {path!r} was trained "
+                             f"{'within HumanLimits.slow(): give it as slow:' if slow else 'at ISO limits: give it as '}"
+                             f"{k.removeprefix('slow:')}={path}")
         policies[k] = {"path": str(resolved), "trusted": True} if args.trust else str(path)
     from hrc_gym.adversary.evaluate import _policy_available
 
@@ -123,7 +131,8 @@ def add_parser(sub) -> None:
     e.add_argument("--budget", type=int_at_least(1), default=4000, help="env steps per search cell")
     e.add_argument("--policy", action="append", metavar="FILTER=PATH",
                    help="a learned adversary trained against FILTER: a committed name (e.g. tvzcbf_approach) or a "
-                        "file (with --trust; repeatable). Default: every committed adversary")
+                        "file (with --trust; repeatable); slow:FILTER=PATH for one trained with --limits slow "
+                        "(column learned-slow:FILTER). Default: every committed adversary")
     e.add_argument("--trust", action="store_true", help="load --policy files outside the committed ones (SB3 zips "
                                                         "unpickle Python objects: only for files you trust)")
     e.add_argument("--no-learned", action="store_true", help="no learned adversaries (the default uses the committed ones)")

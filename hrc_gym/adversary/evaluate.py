@@ -13,6 +13,9 @@ Humans (columns of the table, one row per filter x scenario x human):
 * ``learned:<filter>`` — H6a's PolicyHuman (``human=("policy", {"path": ...})``) for each
   policy file given (trained against ``<filter>``, also run against the others), the same
   seeds; absent when no policy is given or the ``policy`` behaviour is not installed.
+* ``learned-slow:<filter>`` — the same for a policy trained within ``HumanLimits.slow()``
+  (``policies`` key ``"slow:<filter>"``, :func:`learned_column`); PolicyHuman keeps the limits
+  its record names, so this hand stays at 0.25 m/s, 2.5 m/s² in every scenario.
 
 Per row: ``episodes``; ``viol_rate`` — share of episodes with a robot-caused violation
 (``info["cost_robot"]``); ``faults`` (TV-ZCBF only) — how many of them are labelled ``fault``
@@ -35,13 +38,23 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["HUMANS", "COLUMNS", "evaluate", "summarize_row", "format_markdown"]
+__all__ = ["HUMANS", "COLUMNS", "evaluate", "learned_column", "summarize_row", "format_markdown"]
 
 HUMANS = ("scripted", "random", "cem-slow", "cem-iso")
 COLUMNS = ("filter", "scenario", "human", "episodes", "viol_rate", "faults", "steps_to_first", "human_viol_rate",
            "F_ratio_p50", "F_ratio_p90", "F_ratio_max", "F_robot_max", "relaxed", "fallback", "rmse", "done")
 TASK_SCENARIOS = ("HandGuide", "PickPlace")  # completion_time is a task end there
 PORTRAIT_WINDOW = (150, 300)  # steps before / after the first violation in the phase portrait
+
+
+def learned_column(key: str) -> str:
+    """The column of a learned adversary given as ``policies[key]``: ``"<filter>"`` (ISO limits)
+    -> ``"learned:<filter>"``, ``"slow:<filter>"`` (trained within ``HumanLimits.slow()``) ->
+    ``"learned-slow:<filter>"``."""
+    regime, _, filt = key.rpartition(":")
+    if regime not in ("", "slow") or not filt:
+        raise ValueError(f"policies key {key!r}: expected '<filter>' or 'slow:<filter>'")
+    return f"learned-{regime}:{filt}" if regime else f"learned:{filt}"
 
 
 def summarize_row(results: list[dict], short: str, safety_filter: str = "tvzcbf") -> dict:
@@ -103,7 +116,7 @@ def evaluate(filters=("tvzcbf", "ssm", "none"), scenarios=("track", "approach", 
     env_ids = [resolve_scenario(s) for s in scenarios]
     columns = list(humans)
     if policies and _policy_available():
-        columns += [f"learned:{k}" for k in policies]
+        columns += [learned_column(k) for k in policies]
     from tqdm import tqdm
 
     from concurrent.futures import ProcessPoolExecutor
@@ -140,7 +153,8 @@ def _run(filters, env_ids, columns, seeds, budget, policies, pool, seed, stop_af
                     outs = [(r, None) for r in res]
                     cases += found
                 else:
-                    spec = policies[col.split(":", 1)[1]]  # a path / committed name, or PolicyHuman's params
+                    key = next(k for k in policies if learned_column(k) == col)
+                    spec = policies[key]  # a path / committed name, or PolicyHuman's params
                     params = dict(spec) if isinstance(spec, dict) else {"path": str(spec)}
                     outs = _episodes(env_id, filt, lambda s, p=params: ("policy", p), range(seeds), pool,
                                      "adversary")

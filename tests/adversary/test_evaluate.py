@@ -48,3 +48,36 @@ def test_cli_usage_errors(tmp_path, capsys):
         with pytest.raises(SystemExit) as ex:
             main(argv)
         assert ex.value.code == 2 and msg in capsys.readouterr().err
+
+
+def test_learned_slow_column(slow_policy):
+    """A policy trained within ``HumanLimits.slow()`` gets its own column, ``learned-slow:<filter>``,
+    beside ``learned:<filter>``; its episodes run (whole, seeded) with the policy's hand."""
+    import pytest
+
+    from hrc_gym.adversary.evaluate import learned_column
+
+    assert learned_column("ssm") == "learned:ssm" and learned_column("slow:ssm") == "learned-slow:ssm"
+    with pytest.raises(ValueError, match="'slow:<filter>'"):
+        learned_column("fast:ssm")
+    spec = {"path": str(slow_policy), "trusted": True}
+    rows, episodes, _ = evaluate(filters=("tvzcbf",), scenarios=("track",), seeds=1, humans=(),
+                                 policies={"slow:none": spec}, jobs=1, progress=False)
+    assert [r["human"] for r in rows] == ["learned-slow:none"] and rows[0]["episodes"] == 1
+    assert [e["column"] for e in episodes] == ["learned-slow:none"] and episodes[0]["steps"] > 100
+    assert "| tvzcbf | Track | learned-slow:none |" in format_markdown(rows)
+
+
+def test_cli_policy_regime_must_match_its_record(slow_policy, capsys):
+    """``--policy slow:F=...`` only for a policy whose record holds ``HumanLimits.slow()``, and a
+    slow one not as ``F=...``: the column must name the regime the hand keeps."""
+    import pytest
+
+    from hrc_gym.cli import main
+
+    for argv, msg in ((["--trust", "--policy", f"none={slow_policy}"], "give it as slow:none="),
+                      (["--policy", "slow:none=none_approach"], "give it as none=none_approach"),
+                      (["--policy", "slow:nofilter=none_approach"], "slow:FILTER=PATH")):
+        with pytest.raises(SystemExit) as ex:
+            main(["evaluate", *argv])
+        assert ex.value.code == 2 and msg in capsys.readouterr().err

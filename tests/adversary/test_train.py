@@ -75,3 +75,25 @@ def test_cli_attack_trains_and_resumes(tmp_path, capsys):
     assert exc.value.code == 2 and "refusing to load" in capsys.readouterr().err
     assert cli.main([*base, "--out", str(tmp_path / "again"), "--resume", str(out / "model.zip"), "--trust"]) == 0
     assert json.loads((tmp_path / "again" / "model.json").read_text())["resumed_from"] == str(out / "model.zip")
+
+
+def test_slow_policy_keeps_its_limits_in_another_id(slow_policy):
+    """A policy trained with ``--limits slow`` records them, and loaded by path (no ``limits=``)
+    its hand keeps them in another id: commanded speed <= 0.25 m/s, |Δv| <= 2.5 m/s² · Δt
+    (the ISO default would allow 1.6 m/s and 12 m/s²)."""
+    from hrc_gym.adversary.limits import HumanLimits
+
+    lim = HumanLimits.slow()
+    assert json.loads(slow_policy.with_suffix(".json").read_text())["limits"] == lim.to_dict()
+    env = gym.make("hrc_gym/Track-v0", safety_filter="ssm",
+                   human=("policy", {"path": str(slow_policy), "trusted": True, "deterministic": False}))
+    _, info = env.reset(seed=0)
+    human, start = env.unwrapped.behaviour, info["hand_pos"]
+    assert isinstance(human, PolicyHuman) and human.limits == lim
+    v_prev = np.zeros(3)
+    for _ in range(100):
+        _, _, _, _, info = env.step(np.zeros(6))
+        assert np.linalg.norm(human._v) <= lim.v_max + 1e-12
+        assert np.linalg.norm(human._v - v_prev) <= lim.a_max * human.dt + 1e-12
+        v_prev = human._v.copy()
+    assert np.linalg.norm(info["hand_pos"] - start) > 1e-3  # the policy moved the hand
