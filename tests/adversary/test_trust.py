@@ -31,3 +31,26 @@ def test_the_committed_policies_load_and_act():
         model = load_policy(name)
         action, _ = model.predict(np.zeros(106, np.float32), deterministic=True)
         assert action.shape == (3,)
+
+
+def test_the_committed_slow_policies_load_by_name_with_their_limits():
+    """The adversaries trained with ``--limits slow`` are committed (``<filter>_approach_slow``),
+    load by name without ``trusted=`` and drive the hand in another id at 0.25 m/s, 2.5 m/s²."""
+    import gymnasium as gym
+
+    import hrc_gym  # noqa: F401
+    from hrc_gym.adversary.limits import HumanLimits
+    from hrc_gym.adversary.policy_human import PolicyHuman
+
+    slow = {f"{f}_approach_slow" for f in ("none", "ssm", "tvzcbf")}
+    assert slow <= set(committed_policies())
+    for name in sorted(slow):
+        assert policy_record(resolve_policy(name))["limits"] == HumanLimits.slow().to_dict()
+        assert PolicyHuman(path=name).limits == HumanLimits.slow()
+    env = gym.make("hrc_gym/Approach-v0", safety_filter="none", human=("policy", {"path": "none_approach_slow"}))
+    env.reset(seed=0)
+    human = env.unwrapped.behaviour
+    assert human.limits == HumanLimits.slow()
+    for _ in range(50):
+        env.step(np.zeros(6))
+        assert np.linalg.norm(human._v) <= 0.25 + 1e-12
