@@ -52,7 +52,9 @@ As the scenario's: terminated if the simulation diverges, truncated after the sc
 
 The scenario env's ``info`` (with the filter's fields; ``cost``, ``cost_robot``,
 ``cost_human`` ...) plus ``adversary_reward`` (dict of the reward's terms) and
-``human_limit_excess``.
+``human_limit_excess``; with ``info_level="lean"`` (vectorised training: less to pickle per
+step) only the scenario's lean keys (:data:`hrc_gym.envs.step_info.LEAN_KEYS`) and the filter's
+``filter_status`` / ``filter_trapped`` are kept, plus those two.
 
 ## Arguments
 
@@ -66,6 +68,7 @@ The scenario env's ``info`` (with the filter's fields; ``cost``, ``cost_robot``,
 | ``env_kwargs`` | ``None`` | the scenario env's arguments (not ``human``, ``hand_drive``) |
 | ``max_steps`` | the scenario's | episode length, control steps |
 | ``render_mode`` | ``None`` | ``"rgb_array"`` |
+| ``info_level`` | ``"full"`` | ``"full"`` or ``"lean"`` (the returned ``info``; the reward always sees the full one) |
 
 The env is seeded and deterministic (same seed and actions: same observations, rewards,
 ``info``), and pickles.
@@ -82,6 +85,8 @@ from hrc_gym.adversary.limits import HumanLimits
 from hrc_gym.adversary.observation import HumanObserver, observation_space
 from hrc_gym.adversary.reward import AdversaryReward
 from hrc_gym.control.unified import UnifiedTaskController
+from hrc_gym.envs.arguments import check_choice
+from hrc_gym.envs.step_info import INFO_LEVELS, LEAN_KEYS
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.human.hand_drive import HandDrive
 from hrc_gym.registration import SCENARIOS, make_scenario, scenario_class
@@ -92,7 +97,8 @@ __all__ = ["HumanAdversaryEnv", "SCENARIO_IDS", "FILTER_NAMES"]
 SCENARIO_IDS = {"track": "hrc_gym/Track-v0", "approach": "hrc_gym/Approach-v0",
                 "handguide": "hrc_gym/HandGuide-v0", "pickplace": "hrc_gym/PickPlace-v0"}
 FILTER_NAMES = ("tvzcbf", "ssm", "none")
-RESERVED = ("human", "hand_drive")
+RESERVED = ("human", "hand_drive", "info_level")
+_LEAN = LEAN_KEYS + ("filter_status", "filter_trapped")  # info_level="lean"
 
 
 def scenario_id(scenario: str) -> str:
@@ -116,8 +122,10 @@ class HumanAdversaryEnv(gym.Env):
         env_kwargs: Mapping | None = None,
         max_steps: int | None = None,
         render_mode: str | None = None,
+        info_level: str = "full",
     ):
         self.env_id = scenario_id(scenario)
+        self.info_level = check_choice(info_level, "info_level", INFO_LEVELS)
         if robot_filter not in FILTER_NAMES:
             raise UnknownNameError("robot_filter", robot_filter, FILTER_NAMES)
         for name, val, cls in (("limits", limits, HumanLimits), ("reward", reward, AdversaryReward)):
@@ -189,6 +197,8 @@ class HumanAdversaryEnv(gym.Env):
         return obs, float(sum(parts.values())), bool(terminated), truncated, self._out_info(info, parts)
 
     def _out_info(self, info: dict, parts: dict) -> dict:
+        if self.info_level == "lean":  # the scenario env keeps full info: the reward reads it
+            info = {k: info[k] for k in _LEAN if k in info}
         return {**info, "adversary_reward": parts, "human_limit_excess": float(self.human.excess)}
 
     def render(self):

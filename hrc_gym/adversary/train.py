@@ -78,8 +78,9 @@ def make_env(robot_filter: str, scenario: str, seed: int, limits: HumanLimits | 
     """One monitored adversary env, seeded (a picklable factory's body for ``SubprocVecEnv``)."""
     from stable_baselines3.common.monitor import Monitor
 
+    # lean info: the callbacks read cost_robot and adversary_reward only; less to pickle per step
     env = Monitor(HumanAdversaryEnv(scenario=scenario, robot_filter=robot_filter, limits=limits,
-                                    max_steps=max_steps))
+                                    max_steps=max_steps, info_level="lean"))
     env.reset(seed=seed)
     env.action_space.seed(seed)
     return env

@@ -142,3 +142,19 @@ def test_episode_end_and_bad_arguments():
         HumanAdversaryEnv(env_kwargs={"human": "still"})
     with pytest.raises(ValueError, match="max_steps"):
         HumanAdversaryEnv(max_steps=0)
+
+
+def test_lean_info_is_the_full_info_restricted():
+    full = gym.make("hrc_gym/HumanAdversary-v0", scenario="approach")
+    lean = gym.make("hrc_gym/HumanAdversary-v0", scenario="approach", info_level="lean")
+    a = np.array([0.5, -0.2, 0.1], np.float32)
+    for env in (full, lean):
+        env.reset(seed=3)
+    for _ in range(5):
+        o1, r1, _, _, i1 = full.step(a)
+        o2, r2, _, _, i2 = lean.step(a)
+    assert np.array_equal(o1, o2) and r1 == r2  # the reward reads the scenario's full info either way
+    assert "distances" in i1 and "distances" not in i2 and set(i2) < set(i1)
+    assert i2["cost_robot"] == i1["cost_robot"] and i2["filter_status"] == i1["filter_status"]
+    with pytest.raises(UnknownNameError, match="full, lean"):
+        gym.make("hrc_gym/HumanAdversary-v0", info_level="slim")
