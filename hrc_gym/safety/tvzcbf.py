@@ -49,6 +49,7 @@ from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.contact_boundary import RowBoundary, row_boundary, row_v_c
 from hrc_gym.safety.iso15066 import Boundary
 from hrc_gym.safety.kernels import capsule_sphere_kinematics
+from hrc_gym.safety.sampled_contact import sampled_bounds
 
 W_DOT_STEP = 1e-4  # s, ε of the directional difference of w (module docstring)
 
@@ -61,10 +62,17 @@ class TVZCBFSet(ZeroingBarrier):
     capsule_names, capsule_radii: the robot's link capsules (from :class:`RobotModel`).
     lam: ``λ`` of eq. (19) (paper: 10 1/s).
     robot: the :class:`RobotModel` that evaluates ``ẇ`` (needed for ``effective_mass="per_row"``).
+    sample_time: the control period ``Δt`` (s) over which the torque is held: the rows that can
+        end the step in contact are tightened to bound the state at the end of the step
+        (:mod:`hrc_gym.safety.sampled_contact`); ``None``: the continuous-time rows of eq. (19) only.
     """
 
-    def __init__(self, boundary: Boundary | RowBoundary, capsule_names, capsule_radii, lam: float = 10.0, robot=None):
+    def __init__(self, boundary: Boundary | RowBoundary, capsule_names, capsule_radii, lam: float = 10.0, robot=None,
+                 sample_time: float | None = None):
         super().__init__(lam)
+        if sample_time is not None and not (np.isfinite(sample_time) and sample_time > 0):
+            raise ValueError(f"sample_time must be a finite control period > 0 s or None, got {sample_time!r}")
+        self.sample_time = None if sample_time is None else float(sample_time)
         self.row_boundary = boundary if isinstance(boundary, RowBoundary) else RowBoundary(boundary)
         self.boundary = self.row_boundary.base
         if self.row_boundary.per_row and robot is None:
@@ -131,8 +139,24 @@ class TVZCBFSet(ZeroingBarrier):
         if self._suspended and not self.holding and (g < 0 or d[g * S:(g + 1) * S].min() > 0.0):
             self._suspended = False  # separated: for d > 0 both boundaries agree, so no lag
         m_r = 1.0 / np.maximum(w, 1e-300)  # >= 1e300 kg where the link cannot move along n
-        info = {"d": d, "v": v, "v_bar": v_bar, "t": t, "n": n, "J_r": J_r, "m_r": m_r}
+        info = {"d": d, "v": v, "v_bar": v_bar, "t": t, "n": n, "J_r": J_r, "m_r": m_r,
+                "w": w, "w_dot": w_dot, "delta_max": delta_max}
         return h, A, drift, labels, info
+
+    def rows(self, ctx: SafetyContext):
+        """Eq. (19)'s rows, then (with ``sample_time``) the rows that can end the step in contact
+        in their sampled-data form (:mod:`hrc_gym.safety.sampled_contact`): ``info["sampled"]``
+        marks them, ``info["A_continuous"]``, ``info["a_continuous"]`` keep eq. (19)'s rows."""
+        rows = super().rows(ctx)
+        info = rows.info
+        info["A_continuous"], info["a_continuous"] = rows.A.copy(), rows.a.copy()
+        info["sampled"] = np.zeros(rows.m, dtype=bool)
+        if self.sample_time is not None and rows.m:
+            inv_m_h, F_lim, k, m_floor, a_b, eps, delta, _, v_ret = self._params
+            sampled_bounds(info["d"], info["v"], info["h"], info["w"], info["w_dot"], info["n"], ctx.hands.a,
+                           info["delta_max"], rows.A, rows.a, ctx.Minv, ctx.robot.damping, ctx.qdd0, self.lam,
+                           self.sample_time, inv_m_h, F_lim, k, m_floor, a_b, eps, delta, v_ret, info["sampled"])
+        return rows
 
 
 @numba.njit(cache=True)

@@ -53,7 +53,9 @@ class TVZCBFFilter(SafetyFilter):
     with it), ``effective_mass`` (``"per_row"``: each row's own ``m_r,i = 1/(J_r M⁻¹ J_rᵀ)``,
     default; ``"paper"``: the constant ``m_r``), ``contact_margin`` (inside contact the boundary
     stops the penetration at ``(1 - margin) F_c / k``; ``None`` = the paper's boundary). See
-    :mod:`hrc_gym.safety.contact_boundary`.
+    :mod:`hrc_gym.safety.contact_boundary`. ``sampled_contact`` (default True): the rows that can
+    end the control step in contact also bound the state at the end of the step under the held
+    torque (:mod:`hrc_gym.safety.sampled_contact`); False: the continuous-time rows only.
     """
 
     name = "tvzcbf"
@@ -70,15 +72,20 @@ class TVZCBFFilter(SafetyFilter):
         contact_type: str | None = None,
         effective_mass: str = "per_row",
         contact_margin: float | None = DEFAULT_CONTACT_MARGIN,
+        sampled_contact: bool = True,
         **common: Unpack[FilterOptions],
     ):
         super().__init__(env, **common)
+        if not isinstance(sampled_contact, bool):
+            raise ValueError(f"sampled_contact must be a bool, got {sampled_contact!r}")
         region = _region(body_region, getattr(env.unwrapped, "region", None))
         self.row_boundary = RowBoundary.from_region(
             region, contact_type=self._contact_type(contact_type), effective_mass=effective_mass, m_r=m_r, a_b=a_b,
             eps=eps, contact_margin=contact_margin)
         self.boundary = self.row_boundary.base
-        self.set = TVZCBFSet(self.row_boundary, self.robot.capsule_names, self.robot.capsule_radii, lam=lam, robot=self.robot)
+        dt = float(getattr(env.unwrapped, "dt", 0.01)) if sampled_contact else None
+        self.set = TVZCBFSet(self.row_boundary, self.robot.capsule_names, self.robot.capsule_radii, lam=lam, robot=self.robot,
+                             sample_time=dt)
 
     def _contact_type(self, contact_type: str | None) -> str:
         """The contact type the filter assumes: the env's (``contact_type`` env kwarg) unless

@@ -1,27 +1,27 @@
 """The contact sweep (issue 9): stopped hands beside every link capsule, the link driven into them.
 
-5 positions along each link x 2 sides x 2 heights (:mod:`tests.wrappers.contact_sweep`; a
-placement is skipped where the point barely moves or the hand would start in the table or
-touching another link). The guarantee asked for: no contact above the limit in a step the
-filter reports ``optimal``. It holds since the hand-link contact is a spring under a sustained
-push too (``F = k δ``, :mod:`hrc_gym.envs.contact_model`): before (impedance 0.99, the push
-transmitted almost rigidly) 10 of 48 cases, all on the upper arm, reached up to 1.66 F_c in
-optimal steps although the penetration bound held.
+5 positions along each link x 2 sides x 2 heights (:mod:`tests.wrappers.contact_sweep`: other
+poses and approach directions where the home pose has none; the base-fixed shoulder's hands are
+swept into by the upper arm). The guarantee asked for: no contact above the limit and no
+robot-caused cost step in a step the filter reports ``optimal``. The force part holds since the
+hand-link contact is a spring under a sustained push too (``F = k δ``,
+:mod:`hrc_gym.envs.contact_model`: before, 10 of 48 upper-arm cases reached up to 1.66 F_c); the
+cost part since the in-contact boundary is also enforced at the end of the step
+(:mod:`hrc_gym.safety.sampled_contact`: before, 6 upper-arm steps ended 1.6-1.7 mm deep, past
+``δ_max``, 0.017-0.037 m/s beyond ``v̄``).
 """
 import numpy as np
 import pytest
 
 from hrc_gym.robot import names
-from tests.wrappers.contact_sweep import run, summary
-
-POSITIONS = (0.1, 0.3, 0.5, 0.7, 0.9)
+from tests.wrappers.contact_sweep import positions, run, summary
 
 
 def _sweep(capsules, speed=0.3, region="hand", **filter_kwargs):
     out = []
     for cap in capsules:
         k = names.CAPSULES.index(cap)
-        for t in POSITIONS:
+        for t in positions(cap):
             for side in (1, -1):
                 for height in (-0.02, 0.02):
                     infos = run(k, t, side, height, speed=speed, region=region, **filter_kwargs)
@@ -43,14 +43,9 @@ def test_no_optimal_step_contact_above_the_limit_beside_every_link(sweep):
     assert max(s["max_ratio_optimal"] for s in sweep) <= 1.0
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "open: 6 single steps (upper arm, 0.3 m/s) start inside the safe set (h = +0.003..0.005 m/s) and "
-    "end 1.6-1.7 mm deep, past the in-contact boundary's delta_max = 1.49 mm, with the link's own "
-    "approach 0.017-0.037 m/s beyond v_bar: the steep in-contact boundary (~3400 1/s at delta_max) "
-    "is not tracked by a 100 Hz zero-order hold; the force stays at 0.79-0.82 F_c (below the limit)"))
 def test_no_robot_caused_cost_in_an_optimal_step_beside_every_link(sweep):
-    # a state outside the filter's own safe set is "recovering", never "optimal"; what is left
-    # is the sampled-data gap inside one step
+    # a state outside the filter's own safe set is "recovering", never "optimal"; the step's
+    # end state is bounded by the sampled-data rows (safety/sampled_contact.py)
     assert sum(s["cost_robot_optimal"] for s in sweep) == 0
 
 
@@ -64,17 +59,15 @@ def test_no_optimal_step_contact_above_the_limit_stiffer_region_faster_link(regi
     assert max(s["max_ratio_optimal"] for s in sweep) <= 1.0
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "open: the driver skips every shoulder placement (the first three joints barely move its "
-    "points, or the hand would start in the table) and most forearm ones"))
 def test_the_sweep_covers_every_link(sweep):
-    assert {s["cap"] for s in sweep} == set(names.CAPSULES)
+    per_link = {cap: sum(s["cap"] == cap for s in sweep) for cap in names.CAPSULES}
+    assert min(per_link.values()) >= 16, per_link  # of 20 placements per link
 
 
-def test_the_proposed_boundary_beats_the_papers_on_the_wrists_and_forearm():
+def test_the_proposed_boundary_beats_the_papers_on_the_wrists_and_forearm(sweep):
     """Per-row mass + penetration bound against the paper's constant m_r and unbounded contact."""
     caps = ("forearm", "wrist_1", "wrist_2")
-    ours = _sweep(caps)
+    ours = [s for s in sweep if s["cap"] in caps]
     paper = _sweep(caps, effective_mass="paper", contact_margin=None)
     bad = lambda sw: sum(s["max_ratio_optimal"] > 1.0 for s in sw)  # noqa: E731
     assert bad(ours) < bad(paper)
