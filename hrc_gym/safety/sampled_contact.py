@@ -14,49 +14,39 @@ deep, 0.017-0.037 m/s beyond ``v̄``). No C¹ boundary that joins ``v̄_c`` at `
 
 The bound
 ---------
-For a row whose step can end in contact, the relative acceleration along the row's normal under
-the held torque is ``α(τ) = A_i τ + b_i`` (``A_i = J_r M⁻¹`` of eq. 20, ``b_i = d̈|_{τ=0}``: the
-drift before the boundary terms, the hand's acceleration *away* from the link dropped), linear
-in ``τ``. Holding ``α`` over the step predicts the end state exactly to first order:
+For a pair whose step can end in contact, the robot's part of the relative acceleration along
+the row's normal under the held torque is ``α = A'_i τ + b_i``, linear in ``τ``: ``A'_i`` is eq.
+(20)'s ``J_r M⁻¹`` with the joint friction's share of the step taken off (``q̈`` decays by
+``M⁻¹ D q̈`` per second as ``q̇`` grows: the step's mean is ``(I - ½ Δt M⁻¹ D) q̈``; without it the
+prediction was 2-3 mm/s short toward the hand, measured), ``b_i`` the drift at ``τ = 0``. The
+hand's part is left out: its approach velocity ``min(n·ṗ_h, 0)`` and its acceleration ``n·p̈_h``
+(its retreat velocity is kept). Holding ``α`` over the step predicts, exactly to first order,
 
-    v⁺ = v + α Δt,   d⁺ = d + v Δt + ½ α Δt²,   w⁺ = w + ẇ Δt
+    v⁺ = v_r + α Δt,   d⁺ = d + v_r Δt + ½ α Δt²,   w⁺ = w + ẇ Δt,   v_r = v - min(n·ṗ_h, 0)
 
-and the sampled-data condition is the discrete image of ``ḣ >= -λ h`` over one step,
+and the row asks the discrete image of ``ḣ >= -λ h`` over one step and the penetration bound
+inside it:
 
-    h⁺ = v⁺ - v̄(d⁺, w⁺) >= e^{-λ Δt} h                                                (E)
-
-plus the penetration inside the step: ``d(t) >= -δ_max`` for ``t ∈ [0, Δt]``               (P)
+    h⁺ = v⁺ - v̄(d⁺, w⁺) >= e^{-λ Δt} (v_r - v̄(d, w))                                    (E)
+    d(t) >= -δ_max  for t ∈ [0, Δt]                                                        (P)
 
 Both are *one* lower bound on the scalar ``α``: ``∂h⁺/∂α = Δt (1 - ½ Δt ∂v̄/∂d) > 0`` because
 ``∂v̄/∂d <= 1.3`` 1/s everywhere (the boundary only rises where eq. 13's tanh blends, by at most
 ``(v_b - v_c)/(2ε)``) while ``2/Δt = 200`` 1/s, so (E) holds iff ``α >= α_E``, the unique root
-(safeguarded Newton); (P) is ``α >= max_t 2(-δ_max - d - v t)/t²``, in closed form. So the row
-stays linear: with the continuous-time row ``α >= α_ct``, the sampled row is
-``A_i τ + b_i - max(α_ct, α_E, α_P) >= 0``, i.e. its constant becomes
-``a_i + min(0, α_ct - max(α_E, α_P))`` — same ``A_i``, never looser, one row per pair.
+(safeguarded Newton); (P) is ``α >= max_t 2(-δ_max - d - v_r t)/t²``, in closed form. The row is
+``A'_i τ + b_i - max(α_E, α_P) >= 0``, labelled ``"<pair>@end"``, *added* to eq. (19)'s row of the
+pair, which stays as it is.
 
-Which rows: the penetration-bounded pairs (``δ_max < ∞``) whose continuous-time row admits a
-torque that ends the step in contact, ``d + v Δt + ½ α_ct Δt² < 0``. Every other row — free
-space, the paper's unbounded boundary (``contact_margin=None``), the gripper while the hand holds
-it — keeps eq. (19) exactly (every torque it admits ends the step outside contact: ``d⁺`` grows
-with ``α``).
+Why the robot's part: the monitor charges the robot with its own approach and the contacts it
+pushed into (``cost_robot``, :mod:`hrc_gym.envs.attribution`); eq. (19)'s row still carries the
+paper's joint condition. With the total relative velocity the row made the robot flee a hand
+that came to grasp the EE at 0.24 m/s one step before the grasp began (HandGuide-v0: 100
+``relaxed`` steps instead of 1, the EE thrown to 1.5 m/s, measured).
 
-Condition under which it holds
-------------------------------
-(E) and (P) hold at the end of (and during) the step if the true relative acceleration along
-``n`` is at least the predicted ``α`` over the step. What is neglected, and its sign:
-
-* the contact's own spring and damper force, which only push the pair apart (``d̈`` up): the
-  prediction has *more* penetration and a *faster* approach than the physics — conservative
-  (``h⁺`` grows with ``v⁺`` and, since ``∂v̄/∂d <= 1.3 ≪ 1/Δt``, with ``d⁺``);
-* the hand's acceleration away from the link (dropped: it may end within the step) — conservative;
-* the change of ``M(q)``, ``J_r``, ``J̇ q̇`` and of the hand's acceleration toward the link within the
-  step: second order, ``O(|q̇| Δt · |α|)`` in ``α`` (~0.1 m/s² at 20 m/s² and 0.6 rad/s: ~1 mm/s in
-  ``v⁺``, 6 µm in ``d⁺``), and the hand's jerk, which no model of the human bounds here.
-
-The continuous-time condition is kept as well (the FD-tested eq. 19 row), so the row certifies
-both. ``Δt`` is the env's control period (``TVZCBFSet(sample_time=...)``; ``None`` = the
-continuous-time rows only).
+Which pairs: the penetration-bounded ones (``δ_max < ∞``) for which eq. (19)'s row admits a
+torque that ends the step in contact, ``d + v_r Δt + ½ α_min Δt² < 0`` (``α_min`` the least ``α``
+that row admits; ``d⁺`` grows with ``α``). None for the paper's unbounded boundary
+(``contact_margin=None``) or the gripper while the hand holds it.
 """
 from __future__ import annotations
 
@@ -123,12 +113,13 @@ def _peak_bound(d, v, dt, delta_max):
 
 
 @numba.njit(cache=True)
-def sampled_bounds(d, v, h, w, w_dot, n, ha, delta_max, A, a, Minv, damping, qdd0, lam, dt, inv_m_h, F_lim, k, m_floor,
-                   a_b, eps, delta, v_ret, sampled):
-    """Replace, in place, the rows ``(A, a)`` that can end the step in contact by their sampled-data
-    form (module docstring); ``sampled[i]`` marks them. ``n``: the rows' normals, ``ha`` the hand
-    spheres' accelerations (row ``k S + s`` for sphere ``s``); ``damping``: the joint viscous
-    friction ``D`` (diagonal); ``qdd0``: ``q̈`` at ``τ = 0``."""
+def sampled_rows(d, v, h, w, w_dot, n, hv, ha, delta_max, A, a, Minv, damping, qdd0, lam, dt, inv_m_h, F_lim, k,
+                 m_floor, a_b, eps, delta, v_ret, A_out, a_out, sampled):
+    """The sampled-data rows ``A_out[i] τ + a_out[i] >= 0`` of the pairs ``sampled[i]`` that can end
+    the step in contact (module docstring), from eq. (19)'s rows ``(A, a)``. ``n``: the rows'
+    normals; ``hv``, ``ha``: the hand spheres' velocities and accelerations (row ``k S + s`` for
+    sphere ``s``); ``damping``: the joint viscous friction ``D`` (diagonal); ``qdd0``: ``q̈`` at
+    ``τ = 0``."""
     decay = np.exp(-lam * dt)
     nq, S = A.shape[1], ha.shape[0]
     r = np.empty(nq)
@@ -139,16 +130,18 @@ def sampled_bounds(d, v, h, w, w_dot, n, ha, delta_max, A, a, Minv, damping, qdd
             continue
         s = i % S
         a_n = n[i, 0] * ha[s, 0] + n[i, 1] * ha[s, 1] + n[i, 2] * ha[s, 2]
+        v_n = n[i, 0] * hv[s, 0] + n[i, 1] * hv[s, 1] + n[i, 2] * hv[s, 2]
         v_c, dvc = row_v_c(w[i], inv_m_h, F_lim, k, m_floor)
-        _, vbd, vbc = row_boundary(d[i], v_c, a_b, eps, delta, dm, v_ret)
-        # α_ct: the continuous-time row's lower bound on α = A τ + b, α counted without the
-        # hand's acceleration away from the link (the row drops that credit itself inside contact)
-        alpha_ct = vbd * v[i] + vbc * dvc * w_dot[i] - lam * h[i]
-        if d[i] >= 0.0 and a_n > 0.0:
-            alpha_ct -= a_n
-        if d[i] + v[i] * dt + 0.5 * alpha_ct * dt * dt >= 0.0:
-            continue  # every torque the row admits ends the step outside contact: eq. (19) as is
-        b = a[i] + alpha_ct  # α at τ = 0
+        vb0, vbd, vbc = row_boundary(d[i], v_c, a_b, eps, delta, dm, v_ret)
+        # eq. (19)'s row is A τ + b - credit - X >= 0, b = d̈ at τ = 0 (with the hand's n·p̈_h)
+        X = vbd * v[i] + vbc * dvc * w_dot[i] - lam * h[i]
+        credit = max(a_n, 0.0) if d[i] < 0.0 else 0.0
+        # the robot's part: the hand's approach velocity and its acceleration left out
+        v_r = v[i] - min(v_n, 0.0)
+        alpha_min = credit + X - a_n  # the least α_r = A τ + b - n·p̈_h eq. (19) admits
+        if d[i] + v_r * dt + 0.5 * alpha_min * dt * dt >= 0.0:
+            continue  # every torque eq. (19) admits ends the step outside contact
+        b = a[i] + credit + X - a_n  # α_r at τ = 0
         # the step's mean acceleration: the joint friction takes back ½ Δt M⁻¹ D q̈ of it
         for c in range(nq):
             r[c] = 0.5 * dt * A[i, c] * damping[c]
@@ -158,9 +151,9 @@ def sampled_bounds(d, v, h, w, w_dot, n, ha, delta_max, A, a, Minv, damping, qdd
             acc = 0.0
             for e in range(nq):
                 acc += r[e] * Minv[e, c]
-            A[i, c] -= acc
+            A_out[i, c] = A[i, c] - acc
         v_c1 = row_v_c(w[i] + w_dot[i] * dt, inv_m_h, F_lim, k, m_floor)[0]
-        alpha = end_state_root(alpha_ct, decay * h[i], d[i], v[i], dt, v_c1, a_b, eps, delta, dm, v_ret)
-        alpha = max(alpha, _peak_bound(d[i], v[i], dt, dm))
-        a[i] = b - alpha
+        alpha = end_state_root(alpha_min, decay * (v_r - vb0), d[i], v_r, dt, v_c1, a_b, eps, delta, dm, v_ret)
+        alpha = max(alpha, _peak_bound(d[i], v_r, dt, dm))
+        a_out[i] = b - alpha
         sampled[i] = True

@@ -44,12 +44,13 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from hrc_gym.safety.barrier import ZeroingBarrier
+from hrc_gym._trusted import trusted
+from hrc_gym.safety.barrier import Rows, ZeroingBarrier
 from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.contact_boundary import RowBoundary, row_boundary, row_v_c
 from hrc_gym.safety.iso15066 import Boundary
 from hrc_gym.safety.kernels import capsule_sphere_kinematics
-from hrc_gym.safety.sampled_contact import sampled_bounds
+from hrc_gym.safety.sampled_contact import sampled_rows
 
 W_DOT_STEP = 1e-4  # s, ε of the directional difference of w (module docstring)
 
@@ -62,9 +63,9 @@ class TVZCBFSet(ZeroingBarrier):
     capsule_names, capsule_radii: the robot's link capsules (from :class:`RobotModel`).
     lam: ``λ`` of eq. (19) (paper: 10 1/s).
     robot: the :class:`RobotModel` that evaluates ``ẇ`` (needed for ``effective_mass="per_row"``).
-    sample_time: the control period ``Δt`` (s) over which the torque is held: the rows that can
-        end the step in contact are tightened to bound the state at the end of the step
-        (:mod:`hrc_gym.safety.sampled_contact`); ``None``: the continuous-time rows of eq. (19) only.
+    sample_time: the control period ``Δt`` (s) over which the torque is held: every pair whose
+        step can end in contact gets a second row that bounds the robot's part of the state at the
+        end of the step (:mod:`hrc_gym.safety.sampled_contact`); ``None``: eq. (19)'s rows only.
     """
 
     def __init__(self, boundary: Boundary | RowBoundary, capsule_names, capsule_radii, lam: float = 10.0, robot=None,
@@ -144,19 +145,26 @@ class TVZCBFSet(ZeroingBarrier):
         return h, A, drift, labels, info
 
     def rows(self, ctx: SafetyContext):
-        """Eq. (19)'s rows, then (with ``sample_time``) the rows that can end the step in contact
-        in their sampled-data form (:mod:`hrc_gym.safety.sampled_contact`): ``info["sampled"]``
-        marks them, ``info["A_continuous"]``, ``info["a_continuous"]`` keep eq. (19)'s rows."""
+        """Eq. (19)'s rows, then (with ``sample_time``) one sampled-data row, labelled
+        ``"<pair>@end"``, for every pair whose step can end in contact
+        (:mod:`hrc_gym.safety.sampled_contact`); ``info["sampled"]`` marks those pairs, and the
+        per-pair ``info`` arrays keep one entry per pair."""
         rows = super().rows(ctx)
         info = rows.info
-        info["A_continuous"], info["a_continuous"] = rows.A.copy(), rows.a.copy()
-        info["sampled"] = np.zeros(rows.m, dtype=bool)
-        if self.sample_time is not None and rows.m:
-            inv_m_h, F_lim, k, m_floor, a_b, eps, delta, _, v_ret = self._params
-            sampled_bounds(info["d"], info["v"], info["h"], info["w"], info["w_dot"], info["n"], ctx.hands.a,
-                           info["delta_max"], rows.A, rows.a, ctx.Minv, ctx.robot.damping, ctx.qdd0, self.lam,
-                           self.sample_time, inv_m_h, F_lim, k, m_floor, a_b, eps, delta, v_ret, info["sampled"])
-        return rows
+        if self.sample_time is None or not rows.m:
+            return rows
+        A_dt, a_dt, sampled = np.empty_like(rows.A), np.empty_like(rows.a), np.empty(rows.m, dtype=bool)
+        inv_m_h, F_lim, k, m_floor, a_b, eps, delta, _, v_ret = self._params
+        sampled_rows(info["d"], info["v"], info["h"], info["w"], info["w_dot"], info["n"], ctx.hands.v, ctx.hands.a,
+                     info["delta_max"], rows.A, rows.a, ctx.Minv, ctx.robot.damping, ctx.qdd0, self.lam,
+                     self.sample_time, inv_m_h, F_lim, k, m_floor, a_b, eps, delta, v_ret, A_dt, a_dt, sampled)
+        info["sampled"] = sampled
+        if not sampled.any():
+            return rows
+        idx = np.flatnonzero(sampled)
+        labels = rows.labels + tuple(rows.labels[i] + "@end" for i in idx)
+        return trusted(Rows, A=np.concatenate((rows.A, A_dt[idx])), a=np.concatenate((rows.a, a_dt[idx])),
+                       labels=labels, equality=False, info=info)
 
 
 @numba.njit(cache=True)

@@ -32,11 +32,11 @@ def _measure(m, d, sa, sb, r_r, p, v):
 
 
 def _setup(capsule, seed, gap, speed):
-    """The rigid arm at a random state, a hand ``gap`` m from ``capsule`` moving into it at
-    ``speed`` m/s (constant velocity: a kinematic hand, no contact in this model)."""
+    """The rigid arm at a random state, its ``capsule`` driven at ``speed`` m/s into a hand that
+    stands ``gap`` m from it (a kinematic sphere: no contact force in this model)."""
     m, d = rigid_arm(1e-4)
     rng = np.random.default_rng(seed)
-    d.qpos[:6], d.qvel[:6] = Q0 + rng.uniform(-0.3, 0.3, 6), rng.uniform(-0.3, 0.3, 6)
+    d.qpos[:6], d.qvel[:6] = Q0 + rng.uniform(-0.3, 0.3, 6), rng.uniform(-0.2, 0.2, 6)
     mujoco.mj_forward(m, d)
     sa, sb = names.capsule_sites(capsule)
     a, b = d.site(sa).xpos.copy(), d.site(sb).xpos.copy()
@@ -44,8 +44,14 @@ def _setup(capsule, seed, gap, speed):
     axis = (b - a) / np.linalg.norm(b - a)
     perp = np.cross(axis, rng.normal(size=3))
     perp /= np.linalg.norm(perp)
+    ja, jb = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    mujoco.mj_jacSite(m, d, ja, None, m.site(sa).id)
+    mujoco.mj_jacSite(m, d, jb, None, m.site(sb).id)
+    J = 0.5 * (ja + jb)[:, :6]
+    d.qvel[:6] += np.linalg.pinv(J) @ (perp * speed)  # the link's mid point toward the hand
+    mujoco.mj_forward(m, d)
     p0 = a + 0.5 * (b - a) + perp * (r_r + R_H + gap)
-    return m, d, sa, sb, r_r, p0, -speed * perp
+    return m, d, sa, sb, r_r, p0, np.zeros(3)
 
 
 def _hold(m, d, tau, p0, v_h, sa, sb, r_r):
@@ -69,8 +75,9 @@ def test_a_torque_on_the_sampled_row_ends_the_step_on_its_bound(robot, capsule, 
     k = names.CAPSULES.index(capsule)
     ctx = context(robot, d, p0, v_h, np.zeros(3), R_H)
     rows = TVZCBFSet(BOUNDARY, robot.capsule_names, robot.capsule_radii, robot=robot, sample_time=DT).rows(ctx)
-    info = rows.info
-    assert info["sampled"][k]
+    info, K = rows.info, len(robot.capsule_names)
+    assert info["sampled"][k] and rows.labels[K + int(np.flatnonzero(np.flatnonzero(info["sampled"]) == k)[0])] == capsule + "@end"
+    j = K + int(np.flatnonzero(np.flatnonzero(info["sampled"]) == k)[0])  # the pair's sampled row
     h0 = info["h"][k]
     tau_g = robot.gravity(d.qpos[:6].copy())
     state = (d.qpos.copy(), d.qvel.copy())
@@ -84,25 +91,25 @@ def test_a_torque_on_the_sampled_row_ends_the_step_on_its_bound(robot, capsule, 
         assert np.all(np.abs(tau) <= robot.tau_max)
         return _hold(m, d, tau, p0, v_h, sa, sb, r_r)
 
-    (h1, d1, v1), d_min = end(rows.A[k], rows.a[k])
+    (h1, d1, v1), d_min = end(rows.A[j], rows.a[j])
     # the row's own prediction of the step's end (module docstring), at the α it asks for
     inv_m_h, F_lim, kk, m_floor, a_b, eps, delta, dm, v_ret = BOUNDARY.params()
     d0, v0, w, w_dot = info["d"][k], info["v"][k], info["w"][k], info["w_dot"][k]
     v_c1 = row_v_c(w + w_dot * DT, inv_m_h, F_lim, kk, m_floor)[0]
     target = np.exp(-LAM * DT) * h0
     alpha = max(end_state_root(0.0, target, d0, v0, DT, v_c1, a_b, eps, delta, dm, v_ret), _peak_bound(d0, v0, DT, dm))
-    # exact to first order: measured within 10 µm / 1.8 mm/s (without the joint-friction term
-    # 2-3 mm/s, biased toward the hand)
-    assert d1 == pytest.approx(d0 + v0 * DT + 0.5 * alpha * DT * DT, abs=1.5e-5)
-    assert v1 == pytest.approx(v0 + alpha * DT, abs=2.5e-3)
-    assert h1 >= target - 2.5e-3  # (E)
+    # exact to first order: measured -2 µm / -0.8 mm/s toward the hand at worst, up to +19 µm /
+    # +4.8 mm/s away from it (the robot's own velocity terms brake it further)
+    assert -5e-6 <= d1 - (d0 + v0 * DT + 0.5 * alpha * DT * DT) <= 3e-5
+    assert -2e-3 <= v1 - (v0 + alpha * DT) <= 8e-3
+    assert h1 >= target - 2e-3  # (E)
     assert d_min >= -dm - 1e-6  # (P): the penetration bound inside the step
     if gap > 0:  # entering contact, eq. (19) alone brakes too late: the gap the sampled row closes
-        (h1_ct, _, _), _ = end(info["A_continuous"][k], info["a_continuous"][k])
+        (h1_ct, _, _), _ = end(rows.A[k], rows.a[k])
         assert h1_ct < target - (0.01 if speed < 0.3 else 0.0)  # at 0.24 m/s by more than the monitor's v_tol
 
 
-def test_free_space_rows_are_eq_19_bit_for_bit(robot):
+def test_eq_19_rows_are_kept_bit_for_bit_and_far_pairs_get_no_sampled_row(robot):
     rng = np.random.default_rng(3)
     m, d = rigid_arm()
     for _ in range(20):
@@ -112,13 +119,15 @@ def test_free_space_rows_are_eq_19_bit_for_bit(robot):
                       rng.uniform(-2, 2, 3), R_H)
         ct = TVZCBFSet(BOUNDARY, robot.capsule_names, robot.capsule_radii, robot=robot).rows(ctx)
         sd = TVZCBFSet(BOUNDARY, robot.capsule_names, robot.capsule_radii, robot=robot, sample_time=DT).rows(ctx)
-        assert np.all(sd.a <= ct.a) and np.array_equal(sd.A, ct.A)
+        K = ct.m
+        assert np.array_equal(sd.A[:K], ct.A) and np.array_equal(sd.a[:K], ct.a) and sd.labels[:K] == ct.labels
+        assert sd.m == K + sd.info["sampled"].sum()
         far = ct.info["d"] + DT * np.minimum(ct.info["v"], 0.0) > 0.05
-        assert far.any() and np.array_equal(sd.a[far], ct.a[far]) and not sd.info["sampled"][far].any()
+        assert far.any() and not sd.info["sampled"][far].any()
     paper = RowBoundary(Boundary.paper(), contact_margin=None)  # no penetration bound: never tightened
     ctx = context(robot, d, np.array([0.45, 0.0, 0.3]), np.array([0.0, 0.0, 0.3]), np.zeros(3), R_H)
     rows = TVZCBFSet(paper, robot.capsule_names, robot.capsule_radii, robot=robot, sample_time=DT).rows(ctx)
-    assert not rows.info["sampled"].any() and np.array_equal(rows.a, rows.info["a_continuous"])
+    assert not rows.info["sampled"].any() and rows.m == len(robot.capsule_names)
 
 
 @pytest.mark.parametrize("seed", range(6))
