@@ -48,11 +48,16 @@ and, e.g., the table trap the robot), ``filter_trapped`` is True and ``filter_tr
 names the violated human rows and the active hard rows.
 
 ``"recovering"``: the QP was solved (every row holds for the returned torque), but the state
-it was solved at is already outside the filter's own safe set: some row's ``h_i < -0.01`` m/s
-(``RECOVER_TOL``; the monitor's hold tolerance). The rows then only drive ``h_i`` back at rate
-``λ``; the guarantee ``h_i >= 0`` does not hold on such a step, and the filter says so instead
-of ``"optimal"`` (seen with a latency-inflated hand sphere crossing into the steep in-contact
-boundary within one 10 ms step, and after a relaxed stretch).
+it was solved at is already outside the filter's own safe set: some row's ``h_i < -0.005`` m/s
+(``RECOVER_TOL``, half the monitor's 0.01 m/s hold tolerance, so a state that has slid half-way
+to a counted violation is reported before the monitor counts one). The rows then only drive
+``h_i`` back at rate ``λ``; the guarantee ``h_i >= 0`` does not hold on such a step, and the
+filter says so instead of ``"optimal"``. Seen: a latency-inflated hand sphere crossing into the
+steep in-contact boundary within one 10 ms step; after a relaxed stretch; a hand whose
+acceleration keeps changing (the rows use the last measured hand acceleration, held over the
+step: ``h`` slid from -0.0003 to -0.011 m/s over 30 steps in PickPlace beside a 0.47 m/s
+``random_reach`` hand, and dropped 0.023 m/s in one step against the slow adversary's jerky
+hand).
 
 ``info`` gains, every step: ``filter``, ``filter_status``, ``filter_stage`` (where the torque
 came from: ``"hint"`` = the nominal torque, no row active; ``"warm"`` = the last solution's
@@ -92,7 +97,7 @@ OBJECTIVES = ("auto", "paper", "task", "joint")
 ACTIVE_TOL = 1e-6
 BARRIER_FIELDS = ("h", "d", "v", "v_bar", "v_limit", "ee_speed")
 BRAKE_GAIN = 10.0
-RECOVER_TOL = 0.01  # m/s: a safety row's own h below -RECOVER_TOL at this state -> "recovering"
+RECOVER_TOL = 0.005  # m/s: a safety row's own h below -RECOVER_TOL at this state -> "recovering" (module docstring)
 TASK_RHO = 1e-6  # regulariser of the "task" objective
 
 

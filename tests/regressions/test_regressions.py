@@ -47,7 +47,7 @@ def test_fault_cases_are_gone(replayed, request):
     case, res = replayed
     if case.label != "fault":
         pytest.skip("not a fault case")
-    request.applymarker(pytest.mark.xfail(strict=True, reason="a TV-ZCBF fault found by the search: reported, not fixed yet"))
+    request.applymarker(pytest.mark.xfail(strict=True, reason="a TV-ZCBF fault found by the search, the adversary or a bench run: reported, not fixed yet"))
     first = res.outcome["first_robot_violation_step"]
     assert first is None or set(flagged_window(res.record, first)) & set(FLAGGED)
 
