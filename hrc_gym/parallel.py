@@ -76,6 +76,15 @@ def _context(fn: Callable):
     return ctx
 
 
+def _call_imported(fn: Callable, job):
+    """``fn(job)`` after ``import hrc_gym`` in the worker: a Ray worker imports only the modules
+    the pickled function names, so ``gym.make("hrc_gym/...")`` inside ``fn`` would not find the
+    ids (the process backend's forkserver preloads ``hrc_gym``; this makes Ray match it)."""
+    import hrc_gym  # noqa: F401  (registers the ids)
+
+    return fn(job)
+
+
 class JobRunner:
     """A pool of one backend (see the module docstring), reused across :meth:`map` calls.
 
@@ -123,8 +132,8 @@ class JobRunner:
         ray = self._ray
         remote = self._remote.get(fn)
         if remote is None:
-            remote = self._remote[fn] = ray.remote(num_cpus=1, max_retries=0)(fn)
-        refs = [remote.remote(j) for j in jobs]
+            remote = self._remote[fn] = ray.remote(num_cpus=1, max_retries=0)(_call_imported)
+        refs = [remote.remote(fn, j) for j in jobs]
         index = {ref: i for i, ref in enumerate(refs)}
         out: list = [None] * len(refs)
         pending = list(refs)

@@ -103,6 +103,8 @@ def format_markdown(result: dict) -> str:
              f"commit {m['commit']}, MuJoCo {m['versions']['mujoco']}, {result['settings']['rounds']} interleaved "
              f"rounds of {result['settings']['steps_per_round']} steps; medians (min-max).", "",
              "| case | steps/s | × Pusher-v5 |", "|---|---|---|"]
+    if result["settings"].get("quick"):
+        lines[:0] = ["**`--quick` run: a smoke test of the harness, its numbers mean nothing.**", ""]
     for k, s in result["steps_per_s"].items():
         r = result["ratio_to_pusher"][k]
         lines.append(f"| {k} | {_f(s['median'], '{:.0f}')} ({_f(s['min'], '{:.0f}')}-{_f(s['max'], '{:.0f}')}) | "

@@ -119,3 +119,15 @@ def test_cli_backend_arguments(monkeypatch, capsys, tmp_path):
     monkeypatch.setattr(bench, "write_outputs", lambda results, out: {"json": out, "csv": out, "summary": out})
     main(["bench", "--address", "ray://head:10001", "--no-figures", "--out", str(tmp_path)])
     assert (seen["backend"], seen["address"]) == ("ray", "ray://head:10001")  # --address implies ray
+
+
+def test_ray_workers_know_the_ids_for_a_script_function():
+    """A function from a script (``__main__``, pickled by value) that makes an hrc_gym id: Ray's
+    workers import only what the function names, so ``run_jobs`` imports hrc_gym there first
+    (the process backend's forkserver preloads it)."""
+    pytest.importorskip("ray")
+    ns = {"__name__": "__main__"}
+    exec("def first_obs(seed):\n    import gymnasium as gym\n    o, _ = gym.make('hrc_gym/Track-v0').reset(seed=seed)\n"
+         "    return float(o.sum())\n", ns)
+    fn = ns["first_obs"]
+    assert run_jobs(fn, [0, 1], backend="ray", workers=2) == [fn(0), fn(1)]

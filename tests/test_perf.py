@@ -68,3 +68,8 @@ def test_bad_arguments_are_usage_errors(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["perf", "--rounds", "0"])
     assert exc.value.code == 2 and "--rounds" in capsys.readouterr().err
+
+
+def test_a_quick_table_says_it_is_quick(quick_run):
+    res, md = quick_run
+    assert res["settings"]["quick"] and md.startswith("**`--quick` run")

@@ -63,7 +63,7 @@ step) only the scenario's lean keys (:data:`hrc_gym.envs.step_info.LEAN_KEYS`) a
 | ``scenario`` | ``"track"`` | ``"track"``, ``"approach"``, ``"handguide"``, ``"pickplace"`` |
 | ``robot_filter`` | ``"tvzcbf"`` | ``"tvzcbf"``, ``"ssm"``, ``"none"`` |
 | ``filter_kwargs`` | ``None`` | the filter's arguments (the controller is added) |
-| ``limits`` | ``HumanLimits()`` | the hand's bounds (``HumanLimits.slow()``: within the paper's assumptions) |
+| ``limits`` | ``HumanLimits()`` | the hand's bounds, or ``"iso"`` / ``"slow"`` (``HumanLimits.slow()``: within the paper's assumptions) |
 | ``reward`` | ``AdversaryReward()`` | the reward's weights |
 | ``env_kwargs`` | ``None`` | the scenario env's arguments (not ``human``, ``hand_drive``) |
 | ``max_steps`` | the scenario's | episode length, control steps |
@@ -117,7 +117,7 @@ class HumanAdversaryEnv(gym.Env):
         scenario: str = "track",
         robot_filter: str = "tvzcbf",
         filter_kwargs: Mapping | None = None,
-        limits: HumanLimits | None = None,
+        limits: HumanLimits | str | None = None,
         reward: AdversaryReward | None = None,
         env_kwargs: Mapping | None = None,
         max_steps: int | None = None,
@@ -128,6 +128,8 @@ class HumanAdversaryEnv(gym.Env):
         self.info_level = check_choice(info_level, "info_level", INFO_LEVELS)
         if robot_filter not in FILTER_NAMES:
             raise UnknownNameError("robot_filter", robot_filter, FILTER_NAMES)
+        if isinstance(limits, str):  # the CLI's names
+            limits = {"iso": HumanLimits, "slow": HumanLimits.slow}[check_choice(limits, "limits", ("iso", "slow"))]()
         for name, val, cls in (("limits", limits, HumanLimits), ("reward", reward, AdversaryReward)):
             if val is not None and not isinstance(val, cls):
                 raise TypeError(f"{name} must be a {cls.__name__}, got {type(val).__name__}")

@@ -158,3 +158,10 @@ def test_lean_info_is_the_full_info_restricted():
     assert i2["cost_robot"] == i1["cost_robot"] and i2["filter_status"] == i1["filter_status"]
     with pytest.raises(UnknownNameError, match="full, lean"):
         gym.make("hrc_gym/HumanAdversary-v0", info_level="slim")
+
+
+def test_limits_by_name():
+    env = HumanAdversaryEnv(scenario="track", limits="slow")
+    assert env.limits == HumanLimits.slow()
+    with pytest.raises(UnknownNameError, match="iso, slow"):
+        HumanAdversaryEnv(scenario="track", limits="fast")
