@@ -111,4 +111,4 @@ def register_envs() -> None:
             gym.register(id=env_id, entry_point="hrc_gym.registration:make_scenario", kwargs={"env_id": env_id},
                          max_episode_steps=steps)
     if "hrc_gym/HumanAdversary-v0" not in gym.registry:  # the agent is the human (issue 11)
-        gym.register(id="hrc_gym/HumanAdversary-v0", entry_point="hrc_gym.adversary.env:HumanAdversaryEnv")
+        gym.register(id="hrc_gym/HumanAdversary-v0", entry_point="hrc_gym.adversary.env:make_adversary")

@@ -89,10 +89,10 @@ from hrc_gym.envs.arguments import check_choice
 from hrc_gym.envs.step_info import INFO_LEVELS, LEAN_KEYS
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.human.hand_drive import HandDrive
-from hrc_gym.registration import SCENARIOS, make_scenario, scenario_class
+from hrc_gym.registration import SCENARIOS, check_kwargs, make_scenario, scenario_class
 from hrc_gym.safety.body_regions import BodyRegion, get_region
 
-__all__ = ["HumanAdversaryEnv", "SCENARIO_IDS", "FILTER_NAMES"]
+__all__ = ["HumanAdversaryEnv", "make_adversary", "SCENARIO_IDS", "FILTER_NAMES"]
 
 SCENARIO_IDS = {"track": "hrc_gym/Track-v0", "approach": "hrc_gym/Approach-v0",
                 "handguide": "hrc_gym/HandGuide-v0", "pickplace": "hrc_gym/PickPlace-v0"}
@@ -209,3 +209,10 @@ class HumanAdversaryEnv(gym.Env):
 
     def close(self):
         self.env.close()
+
+
+def make_adversary(**kwargs) -> HumanAdversaryEnv:
+    """Entry point of ``hrc_gym/HumanAdversary-v0``: the arguments checked by name (an unknown
+    one is an :class:`UnknownNameError` listing the valid ones), then the env."""
+    check_kwargs(HumanAdversaryEnv, "hrc_gym/HumanAdversary-v0", kwargs)
+    return HumanAdversaryEnv(**kwargs)

@@ -165,3 +165,8 @@ def test_limits_by_name():
     assert env.limits == HumanLimits.slow()
     with pytest.raises(UnknownNameError, match="iso, slow"):
         HumanAdversaryEnv(scenario="track", limits="fast")
+
+
+def test_an_unknown_argument_names_the_valid_ones():
+    with pytest.raises(UnknownNameError, match="robot_filter"):
+        gym.make("hrc_gym/HumanAdversary-v0", safety_filter="tvzcbf")
