@@ -198,10 +198,34 @@ def format_markdown(rows) -> str:
     return "\n".join(lines)
 
 
+def format_overall(episodes) -> str:
+    """Per filter x human over all scenarios (the README's table): episodes, with a robot-caused
+    violation, of them ``fault``, with a human-caused one, the largest peak and robot-attributed
+    F/F_c, and the step-weighted relaxed / fallback shares."""
+    groups: dict = {}
+    for e in episodes:
+        groups.setdefault((e["filter"], e["column"]), []).append(e)
+    lines = ["| filter | human | episodes | with a robot-caused violation | of them `fault` | with a human-caused one "
+             "| peak F/F_c | robot-attributed F/F_c | relaxed steps | fallback steps |", "|" + "---|" * 10]
+    for (filt, col), es in groups.items():
+        steps = np.array([e["steps"] for e in es], float)
+        w = steps / max(steps.sum(), 1.0)
+        tv = filt == "tvzcbf"
+        vals = [filt, col, str(len(es)), str(sum(bool(e["robot_violation"]) for e in es)),
+                str(sum(e.get("label") == "fault" for e in es)) if tv else "-",
+                str(sum(e["human_violation_steps"] > 0 for e in es)),
+                f"{max(e['peak_force_ratio'] for e in es):.2f}", f"{max(e['peak_force_robot_ratio'] for e in es):.2f}",
+                f"{100 * float(w @ [e['relaxed_share'] for e in es]):.1f}%" if filt != "none" else "-",
+                f"{100 * float(w @ [e['fallback_share'] for e in es]):.2f}%" if filt != "none" else "-"]
+        lines.append("| " + " | ".join(vals) + " |")
+    return "\n".join(lines)
+
+
 def write_results(rows, episodes, cases, out_json: Path, out_md: Path, meta: dict) -> None:
     out_json.parent.mkdir(parents=True, exist_ok=True)
     out_json.write_text(json.dumps({"meta": meta, "rows": rows, "episodes": episodes}, indent=1, default=str) + "\n")
-    out_md.write_text(f"<!-- {json.dumps(meta)} -->\n" + format_markdown(rows) + "\n")
+    out_md.write_text(f"<!-- {json.dumps(meta)} -->\n" + format_markdown(rows) + "\n\nOver all scenarios:\n\n"
+                      + format_overall(episodes) + "\n")
 
 
 def write_figures(episodes, cases, fig_dir: Path) -> list[str]:

@@ -81,3 +81,15 @@ def test_cli_policy_regime_must_match_its_record(slow_policy, capsys):
         with pytest.raises(SystemExit) as ex:
             main(["evaluate", *argv])
         assert ex.value.code == 2 and msg in capsys.readouterr().err
+
+
+def test_overall_table_counts_over_scenarios():
+    from hrc_gym.adversary.evaluate import format_overall
+
+    def ep(scen, viol, label, human, F, Fr, relaxed, steps=100):
+        return {"filter": "tvzcbf", "scenario": scen, "column": "random", "steps": steps, "robot_violation": viol,
+                "label": label, "human_violation_steps": human, "peak_force_ratio": F, "peak_force_robot_ratio": Fr,
+                "relaxed_share": relaxed, "fallback_share": 0.0}
+    md = format_overall([ep("Track", True, "fault", 0, 0.2, 0.1, 0.5), ep("Approach", True, "limit", 3, 0.9, 0.4, 0.0, 300)])
+    row = md.splitlines()[2]
+    assert row == "| tvzcbf | random | 2 | 2 | 1 | 1 | 0.90 | 0.40 | 12.5% | 0.00% |"
