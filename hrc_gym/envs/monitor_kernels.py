@@ -19,6 +19,7 @@ import numba
 import numpy as np
 
 from hrc_gym.safety.contact_boundary import row_boundary, row_v_c
+from hrc_gym.envs.step_kernels import normal_row
 from hrc_gym.safety.kernels import _one_pair
 
 
@@ -58,15 +59,7 @@ def pair_geometry(site_xpos, cvel, subtree_com, cdof, site_body, body_root, body
         o1 = a[1] + ti * (b[1] - a[1]) - subtree_com[root, 1]
         o2 = a[2] + ti * (b[2] - a[2]) - subtree_com[root, 2]
         c0, c1, c2 = o1 * n2 - o2 * n1, o2 * n0 - o0 * n2, o0 * n1 - o1 * n0
-        while body > 0 and body_dofnum[body] == 0:
-            body = body_parent[body]
-        if body == 0:
-            continue
-        j = body_dofadr[body] + body_dofnum[body] - 1
-        while j >= 0:
-            cd = cdof[j]
-            J_r[k, j] = -(n0 * cd[3] + n1 * cd[4] + n2 * cd[5] + cd[0] * c0 + cd[1] * c1 + cd[2] * c2)
-            j = dof_parent[j]
+        normal_row(cdof, body_dofadr, body_dofnum, body_parent, dof_parent, body, n0, n1, n2, c0, c1, c2, -1.0, J_r[k])
 
 
 @numba.njit(cache=True)

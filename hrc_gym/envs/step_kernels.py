@@ -65,6 +65,21 @@ def hand_capsule_points(site_xpos, sites, hand, radii, r_h, dist, normal, surfac
 
 
 @numba.njit(cache=True)
+def normal_row(cdof, body_dofadr, body_dofnum, body_parent, dof_parent, body, n0, n1, n2, c0, c1, c2, sign, out):
+    """``out[i] = sign · nᵀ J_p`` along ``body``'s DOF chain (``c = (point - com) x n``, as
+    ``mj_jac`` builds ``J_p`` from ``cdof``); DOFs off the chain are left as they are."""
+    while body > 0 and body_dofnum[body] == 0:
+        body = body_parent[body]
+    if body == 0:
+        return
+    i = body_dofadr[body] + body_dofnum[body] - 1
+    while i >= 0:
+        cd = cdof[i]
+        out[i] = sign * (n0 * cd[3] + n1 * cd[4] + n2 * cd[5] + cd[0] * c0 + cd[1] * c1 + cd[2] * c2)
+        i = dof_parent[i]
+
+
+@numba.njit(cache=True)
 def normal_jacobian_rows(cdof, subtree_com, body_root, body_dofadr, body_dofnum, body_parent, dof_parent, bodies, points,
                          normals, idx, rows):
     """``rows[j] = normals[k]ᵀ J_p(points[k])`` for ``k = idx[j]``: the translational Jacobian of
@@ -80,15 +95,7 @@ def normal_jacobian_rows(cdof, subtree_com, body_root, body_dofadr, body_dofnum,
         o2 = points[k, 2] - subtree_com[root, 2]
         n0, n1, n2 = normals[k, 0], normals[k, 1], normals[k, 2]
         c0, c1, c2 = o1 * n2 - o2 * n1, o2 * n0 - o0 * n2, o0 * n1 - o1 * n0  # (point - com) x n
-        while body > 0 and body_dofnum[body] == 0:
-            body = body_parent[body]
-        if body == 0:
-            continue
-        i = body_dofadr[body] + body_dofnum[body] - 1
-        while i >= 0:
-            cd = cdof[i]
-            rows[j, i] = n0 * cd[3] + n1 * cd[4] + n2 * cd[5] + cd[0] * c0 + cd[1] * c1 + cd[2] * c2
-            i = dof_parent[i]
+        normal_row(cdof, body_dofadr, body_dofnum, body_parent, dof_parent, body, n0, n1, n2, c0, c1, c2, 1.0, rows[j])
 
 
 @numba.njit(cache=True)
