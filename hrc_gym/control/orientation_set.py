@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from hrc_gym._trusted import trusted
-from hrc_gym.control.kernels import orientation_rows
+from hrc_gym.control.kernels import orientation_rows, quaternion
 from hrc_gym.control.task_set import _gain, _vec3
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
@@ -29,24 +29,10 @@ LABELS = ("orient_x", "orient_y", "orient_z")
 
 
 def quat_from_matrix(R: np.ndarray) -> tuple[float, np.ndarray]:
-    """Unit quaternion ``(η, ε)`` of a rotation matrix, with ``η >= 0``."""
-    tr = np.trace(R)
-    if tr > 0:
-        s = 2.0 * np.sqrt(tr + 1.0)
-        eta = 0.25 * s
-        eps = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / s
-    else:
-        i = int(np.argmax(np.diag(R)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
-        eps = np.zeros(3)
-        eps[i] = 0.25 * s
-        eps[j] = (R[j, i] + R[i, j]) / s
-        eps[k] = (R[k, i] + R[i, k]) / s
-        eta = (R[k, j] - R[j, k]) / s
-    if eta < 0:
-        eta, eps = -eta, -eps
-    return float(eta), eps
+    """Unit quaternion ``(η, ε)`` of a rotation matrix, with ``η >= 0`` (Shepperd's branches;
+    the compiled :func:`hrc_gym.control.kernels.quaternion` the controller's kernel uses)."""
+    eta, e0, e1, e2 = quaternion(np.ascontiguousarray(R, dtype=np.float64))
+    return float(eta), np.array([e0, e1, e2])
 
 
 def orientation_error(R_e, R_d) -> np.ndarray:
