@@ -38,14 +38,15 @@ class PolicyHuman(ActionHuman):
         model: an already loaded SB3 model instead of ``path`` (e.g. right after training).
         trusted: load a ``path`` outside the committed policies (it unpickles Python objects).
         limits: the hand's bounds; default: the record's beside ``path``, else ``HumanLimits()``.
-        dt: the env's control period, s.
+        dt: the control period, s; default (None) the env's, read from the context at reset
+            (``HumanContext.dt``), else 0.01.
         deterministic: the policy's mean action (default) or a sample.
     """
 
     name = "policy"
 
     def __init__(self, *, path: str | Path | None = None, model=None, trusted: bool = False,
-                 limits: HumanLimits | None = None, dt: float = 0.01, deterministic: bool = True):
+                 limits: HumanLimits | None = None, dt: float | None = None, deterministic: bool = True):
         from hrc_gym.adversary.trust import load_policy, policy_record, resolve_policy
 
         if (path is None) == (model is None):
@@ -54,13 +55,16 @@ class PolicyHuman(ActionHuman):
             model = load_policy(path, trusted=trusted)
             if limits is None and "limits" in (rec := policy_record(resolve_policy(path, trusted=trusted))):
                 limits = HumanLimits(**rec["limits"])
-        super().__init__(limits=limits, dt=dt)
+        self._dt_from_env = dt is None
+        super().__init__(limits=limits, dt=0.01 if dt is None else dt)
         self.model = model
         self.deterministic = bool(deterministic)
         self.observer = HumanObserver(dt=self.dt)
         self.last_obs: np.ndarray | None = None
 
     def reset(self, rng: np.random.Generator, ctx: HumanContext) -> None:
+        if self._dt_from_env and np.isfinite(ctx.dt):  # integrate and observe at the env's period
+            self.dt = self.observer.dt = float(ctx.dt)
         super().reset(rng, ctx)
         self.last_obs = self.observer.reset(ctx)
         self._fresh = True

@@ -243,6 +243,7 @@ class HRCEnv(PicklableRenderer, MujocoEnv):
             contact_force=float(forces.max()),
             in_contact_with=tuple(c for c, f in zip(names.CAPSULES, forces.tolist()) if f > 0.0),
             task_time=self.task_time,
+            dt=self.dt,
         )
 
     # ------------------------------------------------------------------ gym API

@@ -49,6 +49,7 @@ class HumanContext:
     contact_force: float = 0.0  # max normal contact force hand-robot this step, N
     in_contact_with: tuple[str, ...] = ()  # capsules currently touching the hand
     task_time: float = float("nan")  # the robot's task clock (s): where it is in its schedule
+    dt: float = float("nan")  # the env's control period (s): a behaviour's step; NaN if not given
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -71,6 +72,10 @@ class HumanContext:
         if not (np.isfinite(r_h) and r_h >= 0.0):
             raise ValueError(f"HumanContext.r_h must be finite and >= 0, got {self.r_h!r}")
         set_(self, "r_h", r_h)
+        dt = float(self.dt)
+        if not (np.isnan(dt) or (np.isfinite(dt) and dt > 0.0)):
+            raise ValueError(f"HumanContext.dt must be a positive control period (s) or NaN, got {self.dt!r}")
+        set_(self, "dt", dt)
         f = float(self.contact_force)
         if not np.isfinite(f):
             raise ValueError(f"HumanContext.contact_force must be finite, got {f!r}")

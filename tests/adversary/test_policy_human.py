@@ -73,3 +73,16 @@ def test_policy_hand_keeps_the_limits(model):
     for _ in range(100):
         _, _, _, _, info = env.step(np.zeros(6))
         assert np.linalg.norm(human._v) <= lim.v_max + 1e-12
+
+
+def test_policy_hand_steps_at_the_env_control_period(model):
+    """With control_dt = 0.02 s the policy's hand is integrated and observed at 0.02 s (it read
+    the env's period from the context), and the env's hand follows its command."""
+    env = gym.make("hrc_gym/Approach-v0", control_dt=0.02, human=PolicyHuman(model=model))
+    env.reset(seed=0)
+    human = env.unwrapped.behaviour
+    assert human.dt == human.observer.dt == 0.02
+    fixed = PolicyHuman(model=model, dt=0.01)  # an explicit dt is kept
+    env2 = gym.make("hrc_gym/Approach-v0", control_dt=0.02, human=fixed)
+    env2.reset(seed=0)
+    assert env2.unwrapped.behaviour.dt == 0.01
