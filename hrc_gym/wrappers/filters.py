@@ -103,8 +103,9 @@ class TVZCBFFilter(SafetyFilter):
         return self.set.rows(ctx)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        self.set.reset()
-        return super().reset(seed=seed, options=options)
+        out = super().reset(seed=seed, options=options)
+        self.set.reset()  # after the base class's kernel warm-up, which may set it
+        return out
 
     def filter_torque(self, tau_nom, info: dict):
         # The hand holding the EE (a grasp, not a collision) is a measurement of the cell.

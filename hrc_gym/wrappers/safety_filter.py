@@ -102,6 +102,7 @@ TASK_RHO = 1e-6  # regulariser of the "task" objective
 
 
 _BARRIER_KEYS = {k: f"barrier_{k}" for k in BARRIER_FIELDS}
+_WARMED: set[type] = set()  # filter classes whose kernels this process has loaded (reset)
 
 
 def _active(labels: tuple[str, ...], residual: np.ndarray) -> tuple[str, ...]:
@@ -183,6 +184,12 @@ class SafetyFilter(gym.Wrapper):
     # --------------------------------------------------------------- gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
+        if type(self) not in _WARMED:
+            # The robot, barrier and hard-row kernels load on their first call (30-70 ms): once
+            # per filter class and process, here, not on the first timed step. Every state it
+            # touches is reset below (tracker, QP memory, controller; the set by the subclass).
+            self.filter_torque(np.zeros(6), info)
+            _WARMED.add(type(self))
         self.tracker.reset(seed)
         self.qp.reset()
         if self.controller is not None:
