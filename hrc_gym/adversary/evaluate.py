@@ -208,15 +208,11 @@ def format_overall(episodes) -> str:
     lines = ["| filter | human | episodes | with a robot-caused violation | of them `fault` | with a human-caused one "
              "| peak F/F_c | robot-attributed F/F_c | relaxed steps | fallback steps |", "|" + "---|" * 10]
     for (filt, col), es in groups.items():
-        steps = np.array([e["steps"] for e in es], float)
-        w = steps / max(steps.sum(), 1.0)
-        tv = filt == "tvzcbf"
-        vals = [filt, col, str(len(es)), str(sum(bool(e["robot_violation"]) for e in es)),
-                str(sum(e.get("label") == "fault" for e in es)) if tv else "-",
-                str(sum(e["human_violation_steps"] > 0 for e in es)),
-                f"{max(e['peak_force_ratio'] for e in es):.2f}", f"{max(e['peak_force_robot_ratio'] for e in es):.2f}",
-                f"{100 * float(w @ [e['relaxed_share'] for e in es]):.1f}%" if filt != "none" else "-",
-                f"{100 * float(w @ [e['fallback_share'] for e in es]):.2f}%" if filt != "none" else "-"]
+        r, n = summarize_row(es, "", filt), len(es)  # the per-scenario rows' numbers, over all scenarios
+        vals = [filt, col, str(n), str(round(r["viol_rate"] * n)), "-" if r["faults"] is None else str(r["faults"]),
+                str(round(r["human_viol_rate"] * n)), f"{r['F_ratio_max']:.2f}", f"{r['F_robot_max']:.2f}",
+                f"{100 * r['relaxed']:.1f}%" if filt != "none" else "-",
+                f"{100 * r['fallback']:.2f}%" if filt != "none" else "-"]
         lines.append("| " + " | ".join(vals) + " |")
     return "\n".join(lines)
 

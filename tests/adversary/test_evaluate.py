@@ -89,7 +89,8 @@ def test_overall_table_counts_over_scenarios():
     def ep(scen, viol, label, human, F, Fr, relaxed, steps=100):
         return {"filter": "tvzcbf", "scenario": scen, "column": "random", "steps": steps, "robot_violation": viol,
                 "label": label, "human_violation_steps": human, "peak_force_ratio": F, "peak_force_robot_ratio": Fr,
-                "relaxed_share": relaxed, "fallback_share": 0.0}
+                "relaxed_share": relaxed, "fallback_share": 0.0, "first_violation_step": 5 if viol else None,
+                "tracking_rmse": 0.01, "task_done": False}
     md = format_overall([ep("Track", True, "fault", 0, 0.2, 0.1, 0.5), ep("Approach", True, "limit", 3, 0.9, 0.4, 0.0, 300)])
     row = md.splitlines()[2]
     assert row == "| tvzcbf | random | 2 | 2 | 1 | 1 | 0.90 | 0.40 | 12.5% | 0.00% |"
