@@ -38,7 +38,7 @@ def main() -> int:
                    help="the human's limits: ISO 13855 (1.6 m/s) or slow (0.25 m/s, outputs named <filter>_<scenario>_slow)")
     p.add_argument("--reevaluate", action="store_true", help="re-run the final evaluation of the committed policies")
     args = p.parse_args()
-    limits = HumanLimits() if args.limits == "iso" else HumanLimits.slow()
+    limits = HumanLimits.named(args.limits)
     suffix = "" if args.limits == "iso" else f"_{args.limits}"
     for f in args.filters:
         name = f"{f}_{args.scenario}{suffix}"

@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"argument --resume: {exc}") from None
     if out.exists() and not out.is_dir():
         raise ValueError(f"argument --out: {str(out)!r} is a file, not a folder")
-    limits = HumanLimits() if args.limits == "iso" else HumanLimits.slow()
+    limits = HumanLimits.named(args.limits)
     command = "hrc-gym " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["attack"] else ""
     rec = train(args.filter, args.scenario, args.steps, args.seed, out, algo=args.algo, workers=args.workers,
                 resume=args.resume, trusted=args.trust, limits=limits, max_steps=args.max_steps,

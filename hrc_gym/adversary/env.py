@@ -129,7 +129,7 @@ class HumanAdversaryEnv(gym.Env):
         if robot_filter not in FILTER_NAMES:
             raise UnknownNameError("robot_filter", robot_filter, FILTER_NAMES)
         if isinstance(limits, str):  # the CLI's names
-            limits = {"iso": HumanLimits, "slow": HumanLimits.slow}[check_choice(limits, "limits", ("iso", "slow"))]()
+            limits = HumanLimits.named(limits, "limits")
         for name, val, cls in (("limits", limits, HumanLimits), ("reward", reward, AdversaryReward)):
             if val is not None and not isinstance(val, cls):
                 raise TypeError(f"{name} must be a {cls.__name__}, got {type(val).__name__}")

@@ -37,6 +37,8 @@ import numpy as np
 
 from hrc_gym.validate import as_float
 
+REGIMES = ("slow", "iso")  # HumanLimits.named
+
 __all__ = ["HumanLimits"]
 
 
@@ -77,6 +79,16 @@ class HumanLimits:
     def slow(cls) -> HumanLimits:
         """Within the paper's assumptions: 0.25 m/s, 2.5 m/s² (module docstring)."""
         return cls(v_max=0.25, a_max=2.5)
+
+    @classmethod
+    def named(cls, regime: str, what: str = "regime") -> HumanLimits:
+        """The limits of a regime by name: ``"iso"`` (the defaults) or ``"slow"``; another name
+        is an :class:`~hrc_gym.errors.UnknownNameError` for the argument ``what``."""
+        from hrc_gym.errors import UnknownNameError
+
+        if regime not in REGIMES:
+            raise UnknownNameError(what, regime, REGIMES)
+        return cls.slow() if regime == "slow" else cls()
 
     def box(self, r_h: float) -> tuple[np.ndarray, np.ndarray]:
         """The box of allowed hand centres for a hand of radius ``r_h`` (m): the workspace,

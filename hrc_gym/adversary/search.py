@@ -40,9 +40,8 @@ from hrc_gym.validate import as_float
 
 __all__ = ["HumanLimits", "REGIMES", "METHODS", "FAMILIES", "decode", "search", "episode_result", "run_attack"]
 
-from hrc_gym.adversary.limits import HumanLimits  # the same bounds as HumanAdversary-v0
+from hrc_gym.adversary.limits import REGIMES, HumanLimits  # the same bounds as HumanAdversary-v0
 
-REGIMES = ("slow", "iso")
 METHODS = ("random", "cem")
 FAMILIES = ("approach", "path_stop")
 LINKS = (*CAPSULES, "ee")
@@ -53,11 +52,8 @@ OFFSET_LOW, OFFSET_HIGH = np.array([-0.06, -0.06, -0.03]), np.array([0.06, 0.06,
 
 
 def limits_for(regime: str) -> HumanLimits:
-    from hrc_gym.errors import UnknownNameError
-
-    if regime not in REGIMES:
-        raise UnknownNameError("regime", regime, REGIMES)
-    return HumanLimits.slow() if regime == "slow" else HumanLimits()
+    """:meth:`HumanLimits.named` (``"slow"`` or ``"iso"``)."""
+    return HumanLimits.named(regime)
 
 
 def _clip_point(p: np.ndarray, lim: HumanLimits) -> list[float]:
