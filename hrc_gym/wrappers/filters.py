@@ -11,8 +11,10 @@ from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.body_regions import BodyRegion, check_contact_type, get_region
 from hrc_gym.safety.contact_boundary import DEFAULT_CONTACT_MARGIN, RowBoundary
 from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.residual_observer import R_MAX, ResidualObserver
 from hrc_gym.safety.ssm import SSMSet
 from hrc_gym.safety.tvzcbf import TVZCBFSet
+from hrc_gym.validate import as_float
 from hrc_gym.wrappers.safety_filter import FilterOptions, SafetyFilter
 
 
@@ -56,6 +58,9 @@ class TVZCBFFilter(SafetyFilter):
     :mod:`hrc_gym.safety.contact_boundary`. ``sampled_contact`` (default True): the rows that can
     end the control step in contact also bound the state at the end of the step under the held
     torque (:mod:`hrc_gym.safety.sampled_contact`); False: the continuous-time rows only.
+    ``residual_max`` (m/s², default 1): each continuous row also asks for what the last step's
+    held-torque prediction missed, up to this much (:mod:`hrc_gym.safety.residual_observer`;
+    ``info["barrier_residual"]``); 0 turns the correction off.
     """
 
     name = "tvzcbf"
@@ -73,19 +78,21 @@ class TVZCBFFilter(SafetyFilter):
         effective_mass: str = "per_row",
         contact_margin: float | None = DEFAULT_CONTACT_MARGIN,
         sampled_contact: bool = True,
+        residual_max: float = R_MAX,
         **common: Unpack[FilterOptions],
     ):
         super().__init__(env, **common)
         if not isinstance(sampled_contact, bool):
             raise ValueError(f"sampled_contact must be a bool, got {sampled_contact!r}")
+        dt = float(getattr(env.unwrapped, "dt", 0.01))
         region = _region(body_region, getattr(env.unwrapped, "region", None))
         self.row_boundary = RowBoundary.from_region(
             region, contact_type=self._contact_type(contact_type), effective_mass=effective_mass, m_r=m_r, a_b=a_b,
             eps=eps, contact_margin=contact_margin)
         self.boundary = self.row_boundary.base
-        dt = float(getattr(env.unwrapped, "dt", 0.01)) if sampled_contact else None
         self.set = TVZCBFSet(self.row_boundary, self.robot.capsule_names, self.robot.capsule_radii, lam=lam, robot=self.robot,
-                             sample_time=dt)
+                             sample_time=dt if sampled_contact else None)
+        self.observer = ResidualObserver(dt, lam, r_max=as_float(residual_max, "residual_max", low=0.0))
 
     def _contact_type(self, contact_type: str | None) -> str:
         """The contact type the filter assumes: the env's (``contact_type`` env kwarg) unless

@@ -53,11 +53,14 @@ it was solved at is already outside the filter's own safe set: some row's ``h_i 
 to a counted violation is reported before the monitor counts one). The rows then only drive
 ``h_i`` back at rate ``λ``; the guarantee ``h_i >= 0`` does not hold on such a step, and the
 filter says so instead of ``"optimal"``. Seen: a latency-inflated hand sphere crossing into the
-steep in-contact boundary within one 10 ms step; after a relaxed stretch; a hand whose
-acceleration keeps changing (the rows use the last measured hand acceleration, held over the
-step: ``h`` slid from -0.0003 to -0.011 m/s over 30 steps in PickPlace beside a 0.47 m/s
-``random_reach`` hand, and dropped 0.023 m/s in one step against the slow adversary's jerky
-hand).
+steep in-contact boundary within one 10 ms step; after a relaxed stretch; a hand that jerks
+(against the slow adversary's hand ``h`` dropped 0.023 m/s in one step).
+
+A filter may carry a :class:`~hrc_gym.safety.residual_observer.ResidualObserver`
+(``TVZCBFFilter`` does): each continuous row then also asks for what the last step's held-torque
+prediction missed. If the corrected problem is not solved ``"optimal"``, the step is solved
+again with the uncorrected rows and ``filter_residual_dropped`` is True: the correction never
+makes a step ``"relaxed"`` that eq. (19)'s rows alone would solve.
 
 ``info`` gains, every step: ``filter``, ``filter_status``, ``filter_stage`` (where the torque
 came from: ``"hint"`` = the nominal torque, no row active; ``"warm"`` = the last solution's
@@ -66,7 +69,8 @@ conditions; ``"solver"``; ``"relaxed"``; ``"fallback"``; :data:`hrc_gym.safety.q
 ``filter_objective``,
 ``filter_slack`` (max row violation of the returned τ), ``tau_nominal``, ``tau``, ``filter_correction``
 (``‖τ - τ_nom‖``), ``filter_active`` (labels of the rows at their bound),
-``filter_message``, the set's barrier quantities ``barrier_*``, the tracker's assumed
+``filter_message``, ``filter_residual_dropped``, the set's barrier quantities ``barrier_*``
+(``barrier_residual``: the observer's measured miss, m/s²), the tracker's assumed
 perception bounds ``tracker_*`` (:class:`HumanTracker`). Every field is a
 function of the seed and the actions (Gymnasium's ``check_env`` checks this) and a new
 object each step. Wall-clock timings are opt-in, ``record_timing=True`` (``hrc-gym bench``
@@ -90,12 +94,13 @@ from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.hard_set import HardRows, HardSet
 from hrc_gym.safety.qp import QPProblem, QPResult, QPSolver
+from hrc_gym.safety.residual_observer import ResidualObserver
 from hrc_gym.validate import as_vector
 from hrc_gym.wrappers.tracker import HumanTracker
 
 OBJECTIVES = ("auto", "paper", "task", "joint")
 ACTIVE_TOL = 1e-6
-BARRIER_FIELDS = ("h", "d", "v", "v_bar", "v_limit", "ee_speed")
+BARRIER_FIELDS = ("h", "d", "v", "v_bar", "v_limit", "ee_speed", "residual")
 BRAKE_GAIN = 10.0
 RECOVER_TOL = 0.005  # m/s: a safety row's own h below -RECOVER_TOL at this state -> "recovering" (module docstring)
 TASK_RHO = 1e-6  # regulariser of the "task" objective
@@ -175,6 +180,7 @@ class SafetyFilter(gym.Wrapper):
         self._no_rows, self._no_rhs = np.zeros((0, n)), np.zeros(0)
         self._info: dict[str, Any] | None = None
         self.last_problem = self.last_result = None  # the latest QP (eq. 30) and its result
+        self.observer: ResidualObserver | None = None  # set by a subclass (TVZCBFFilter)
 
     # --------------------------------------------------------------- subclass API
     def safety_rows(self, ctx: SafetyContext) -> Rows:
@@ -192,6 +198,8 @@ class SafetyFilter(gym.Wrapper):
             _WARMED.add(type(self))
         self.tracker.reset(seed)
         self.qp.reset()
+        if self.observer is not None:
+            self.observer.reset()
         if self.controller is not None:
             self.controller.reset()
         self._info = info
@@ -250,26 +258,18 @@ class SafetyFilter(gym.Wrapper):
         s = self.robot.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"), info.get("payload", 0.0))
         ctx = SafetyContext.build(s, info["F_h"], info["T_h"], self.tracker.observe(info))
         t1 = time.perf_counter()
-        rows, hard = self.safety_rows(ctx), self.hard.rows(ctx)
+        raw, hard = self.safety_rows(ctx), self.hard.rows(ctx)
+        # the last step's prediction residual (residual_observer.py); dropped below if it makes
+        # the problem infeasible, so it never turns an optimal step into a relaxed one
+        rows = raw if self.observer is None else self.observer.correct(raw)
         t2 = time.perf_counter()
         tau_c = np.minimum(np.maximum(tau_nom, self._lb), self._ub)  # clip first, then filter (module docstring)
         mode, P, q, A_eq, b_eq = self._objective(tau_nom, tau_c, ctx)
-        # Eq. (30): G = -A_s, h = a_s (rows A_s τ + a_s >= 0); Rows hold float64 arrays. The
-        # hard rows follow the safety rows, marked hard (never relaxed for them).
-        labels, mask = rows.labels, None
-        if hard.m:
-            A_s, a_s = np.concatenate((rows.A, hard.A)), np.concatenate((rows.a, hard.a))
-            labels, mask = rows.labels + hard.labels, np.zeros(rows.m + hard.m, dtype=bool)
-            mask[rows.m:] = True
-            prob = QPProblem.trusted(P, q, -A_s, a_s, A_eq, b_eq, self._lb, self._ub, mask)
-        else:
-            prob = QPProblem.trusted(P, q, -rows.A, rows.a, A_eq, b_eq, self._lb, self._ub)
-        if prob.m == 0:
-            res = self._unfiltered(prob, tau_c)  # method I: no QP, the clipped nominal
-        else:
-            # The clipped nominal minimises the objective without the rows (exactly, for
-            # "task"/"joint"; for "paper" it is the controller's eq. (33) optimum): stage 0 hint.
-            res = self.qp.solve(prob, fallback=lambda: self._brake(ctx), hint=tau_c)
+        prob, res, labels = self._solve(rows, hard, (P, q, A_eq, b_eq), tau_c, ctx)
+        dropped = rows is not raw and res.status != "optimal"
+        if dropped:
+            rows = raw
+            prob, res, labels = self._solve(rows, hard, (P, q, A_eq, b_eq), tau_c, ctx)
         t3 = time.perf_counter()
         status = res.status
         h = rows.info.get("h")
@@ -278,6 +278,8 @@ class SafetyFilter(gym.Wrapper):
         trapped = self._trapped(prob, res, labels, rows.m) if res.status == "relaxed" and hard.m else ()
         self.last_problem, self.last_result = prob, res
         tau = res.x
+        if self.observer is not None:
+            self.observer.predict(tau)
         dtau = tau - tau_nom
         fields = {
             "filter": self.name,
@@ -293,6 +295,7 @@ class SafetyFilter(gym.Wrapper):
             "filter_hard_slack": float(res.slack[rows.m:].max()) if hard.m else 0.0,
             "filter_trapped": bool(trapped),
             "filter_trapped_rows": trapped,
+            "filter_residual_dropped": dropped,
         }
         if self.record_timing:
             fields.update(filter_solve_time=res.solve_time, filter_time_model=t1 - t0, filter_time_rows=t2 - t1,
@@ -302,6 +305,25 @@ class SafetyFilter(gym.Wrapper):
                 fields[_BARRIER_KEYS[k]] = np.array(v, copy=True) if isinstance(v, np.ndarray) else v
         fields.update(self.tracker.report)  # the perception bounds the filter assumed (tracker.py)
         return fields
+
+    def _solve(self, rows: Rows, hard: Rows, objective: tuple, tau_c: np.ndarray, ctx: SafetyContext):
+        """Eq. (30) with ``rows`` and the hard rows: ``(problem, result, labels)``."""
+        P, q, A_eq, b_eq = objective
+        # G = -A_s, h = a_s (rows A_s τ + a_s >= 0); Rows hold float64 arrays. The hard rows
+        # follow the safety rows, marked hard (never relaxed for them).
+        labels, mask = rows.labels, None
+        if hard.m:
+            A_s, a_s = np.concatenate((rows.A, hard.A)), np.concatenate((rows.a, hard.a))
+            labels, mask = rows.labels + hard.labels, np.zeros(rows.m + hard.m, dtype=bool)
+            mask[rows.m:] = True
+            prob = QPProblem.trusted(P, q, -A_s, a_s, A_eq, b_eq, self._lb, self._ub, mask)
+        else:
+            prob = QPProblem.trusted(P, q, -rows.A, rows.a, A_eq, b_eq, self._lb, self._ub)
+        if prob.m == 0:
+            return prob, self._unfiltered(prob, tau_c), labels  # method I: no QP, the clipped nominal
+        # The clipped nominal minimises the objective without the rows (exactly, for
+        # "task"/"joint"; for "paper" it is the controller's eq. (33) optimum): stage 0 hint.
+        return prob, self.qp.solve(prob, fallback=lambda: self._brake(ctx), hint=tau_c), labels
 
     def _unfiltered(self, prob: QPProblem, tau_c: np.ndarray) -> QPResult:
         """No safety row: the clipped nominal, exactly (it minimises every objective in the box)."""
@@ -315,6 +337,8 @@ class SafetyFilter(gym.Wrapper):
         fields = self.filter_torque(self._check_action(action), self._info)
         tau = fields["tau"] if self._scale is None else fields["tau"] / self._scale
         obs, reward, terminated, truncated, info = self.env.step(tau)
+        if self.observer is not None and info.get("protective_stop"):
+            self.observer.reset()  # the env's brake replaced the torque the rows predicted
         info.update(fields)
         self._info = info
         return obs, reward, terminated, truncated, info

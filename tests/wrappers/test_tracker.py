@@ -68,15 +68,16 @@ def test_bad_options():
         HumanTracker(position_noise=np.nan)
 
 
-def _approach_wrist_2(tracker):
-    """Track-v0 under TV-ZCBF, the hand approaching wrist 2 at 0.6 m/s: counts per step kind."""
+def _approach_wrist_2(tracker, residual_max=0.0):
+    """Track-v0 under TV-ZCBF, the hand approaching wrist 2 at 0.6 m/s: counts per step kind
+    (``residual_max=0``: the residual observer off, the tracker's compensation alone)."""
     import gymnasium as gym
 
     import hrc_gym  # noqa: F401
     from hrc_gym.control.unified import UnifiedTaskController
 
     ctrl = UnifiedTaskController()
-    env = gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"controller": ctrl, "tracker": tracker},
+    env = gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"controller": ctrl, "tracker": tracker, "residual_max": residual_max},
                    human=("approach", {"link": "wrist_2", "speed": 0.6, "start_time": 1.0}))
     _, info = env.reset(seed=0)
     n = {"cost": 0, "robot": 0, "over": 0}
@@ -95,7 +96,12 @@ def test_compensation_in_the_physics_latency_5_noise_5mm():
     raw, _ = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005, compensate=False))
     comp, info = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005))
     assert raw["cost"] >= 10  # uncompensated: the true margin is violated in optimal steps
-    assert comp["cost"] <= raw["cost"] / 3  # measured 34 -> 3 (the velocity error is not covered)
-    assert raw["robot"] == comp["robot"] == 0 and raw["over"] == comp["over"] == 0
+    assert comp["cost"] <= raw["cost"] / 3  # measured 47 -> 3 (the velocity error is not covered)
+    # the residual observer (the default) measures the lag's effect on h and asks for it back:
+    # without the tracker's compensation 47 -> 4 (residual_observer.py)
+    observed, _ = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005, compensate=False), 1.0)
+    assert observed["cost"] <= raw["cost"] / 3
+    for n in (raw, comp, observed):
+        assert n["robot"] == 0 and n["over"] == 0
     assert info["tracker_predicted"] and info["tracker_latency"] == pytest.approx(0.05)
     assert info["tracker_inflation"] == pytest.approx(0.5 * (150 / 5.6) * 0.05**2 + 4 * 0.005)
