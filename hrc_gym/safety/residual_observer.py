@@ -36,6 +36,7 @@ applied (the env's protective stop): the residual is then undefined for one step
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from hrc_gym._trusted import trusted
@@ -73,16 +74,17 @@ class ResidualObserver:
         h = rows.info["h"]
         N = h.shape[0]
         r = np.zeros(N)
-        if self._h_pred is not None and self._h_pred.shape == h.shape:
-            r = (h - self._h_pred) / self.sample_time
+        a = rows.a
+        pred = self._h_pred
         self._h_pred = None
+        self._pending = (h, rows.A, a)  # the uncorrected model's prediction (rows are not mutated)
+        if pred is not None and pred.shape == h.shape:
+            a = a.copy()
+            if not _correct(h, pred, 1.0 / self.sample_time, self.r_max, r, a):
+                a = rows.a  # nothing to ask for
         rows.info["residual"] = r
-        self._pending = (h, rows.A[:N], rows.a[:N].copy())  # the uncorrected model's prediction
-        c = np.maximum(np.minimum(r, 0.0), -self.r_max)
-        if not c.any():
+        if a is rows.a:
             return rows
-        a = rows.a.copy()
-        a[:N] += c
         return trusted(Rows, A=rows.A, a=a, labels=rows.labels, equality=rows.equality, info=rows.info)
 
     def predict(self, tau: np.ndarray) -> None:
@@ -91,5 +93,29 @@ class ResidualObserver:
         if self._pending is None:
             return
         h, A, a = self._pending
-        self._h_pred = h + self.sample_time * (A @ tau + a - self.lam * h)
+        self._h_pred = np.empty(h.shape[0])
+        _predict(h, A, a, np.ascontiguousarray(tau, dtype=np.float64), self.sample_time, self.lam, self._h_pred)
         self._pending = None
+
+
+@numba.njit(cache=True)
+def _correct(h, h_pred, inv_dt, r_max, r, a):
+    """``r = (h - h_pred) / Δt``; ``a[:N] += max(min(r, 0), -r_max)``; True if any was added."""
+    any_c = False
+    for i in range(h.shape[0]):
+        ri = (h[i] - h_pred[i]) * inv_dt
+        r[i] = ri
+        if ri < 0.0 and r_max > 0.0:
+            a[i] += max(ri, -r_max)
+            any_c = True
+    return any_c
+
+
+@numba.njit(cache=True)
+def _predict(h, A, a, tau, dt, lam, out):
+    """``out = h + Δt (A[:N] τ + a[:N] - λ h)``."""
+    for i in range(h.shape[0]):
+        acc = a[i] - lam * h[i]
+        for c in range(tau.shape[0]):
+            acc += A[i, c] * tau[c]
+        out[i] = h[i] + dt * acc
