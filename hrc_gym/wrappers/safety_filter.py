@@ -194,7 +194,8 @@ class SafetyFilter(gym.Wrapper):
             # The robot, barrier and hard-row kernels load on their first call (30-70 ms): once
             # per filter class and process, here, not on the first timed step. Every state it
             # touches is reset below (tracker, QP memory, controller; the set by the subclass).
-            self.filter_torque(np.zeros(6), info)
+            for _ in range(2):  # the second call also loads the residual observer's correction
+                self.filter_torque(np.zeros(6), info)
             _WARMED.add(type(self))
         self.tracker.reset(seed)
         self.qp.reset()
