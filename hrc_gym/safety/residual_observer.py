@@ -31,6 +31,17 @@ a hand that jerks, the closest point switching ends — that the last step canno
 next). The correction applies to the continuous rows (the first ``h.size`` rows); the
 sampled-data rows (``"<pair>@end"``) predict the robot's part of the end state on their own.
 
+**Perception.** With the true hand state (the default tracker) the miss is measured whole. A
+tracker that reports the hand late or noisy (:class:`~hrc_gym.wrappers.tracker.HumanTracker`
+with latency or noise) makes the hand's part of the miss mostly its own error: position noise
+enters ``h`` through ``v̄'(d)`` and the prediction over the latency jumps when the hand turns, and
+a correction that takes no credit for a miss in its favour turns zero-mean noise into a margin
+(measured before this rule, PickPlace with 10 mm of noise: 611 relaxed steps instead of 15,
+tracking error 389 mm instead of 45). The filter then measures the robot's part only,
+``h_robot`` = the rows' ``h`` at the robot's new state with the hand where the last step
+predicted it (``p + v Δt + ½ a Δt²``, ``v + a Δt``), which the joint encoders measure exactly;
+the hand's part is the tracker's to cover (its compensation).
+
 It is reset at every episode start and whenever the torque the row predicted was not the one
 applied (the env's protective stop): the residual is then undefined for one step, and ``c = 0``.
 """
@@ -68,9 +79,11 @@ class ResidualObserver:
         self._h_pred = None
         self._pending = None
 
-    def correct(self, rows: Rows) -> Rows:
+    def correct(self, rows: Rows, h_robot: np.ndarray | None = None) -> Rows:
         """``rows`` with ``c_i`` added to the continuous rows' ``a``; ``rows.info["residual"]``
-        (m/s², per pair; 0 where undefined) is the measured ``r_i``."""
+        (m/s², per pair; 0 where undefined) is the measured ``r_i``. ``h_robot``: the rows' ``h``
+        at this state of the robot but with the hand where the last step predicted it (constant
+        acceleration); given, only the robot's part of the miss is measured (module docstring)."""
         h = rows.info["h"]
         N = h.shape[0]
         r = np.zeros(N)
@@ -78,9 +91,10 @@ class ResidualObserver:
         pred = self._h_pred
         self._h_pred = None
         self._pending = (h, rows.A, a)  # the uncorrected model's prediction (rows are not mutated)
-        if pred is not None and pred.shape == h.shape:
+        seen = h if h_robot is None else h_robot
+        if pred is not None and pred.shape == seen.shape:
             a = a.copy()
-            if not _correct(h, pred, 1.0 / self.sample_time, self.r_max, r, a):
+            if not _correct(seen, pred, 1.0 / self.sample_time, self.r_max, r, a):
                 a = rows.a  # nothing to ask for
         rows.info["residual"] = r
         if a is rows.a:

@@ -131,24 +131,35 @@ class TVZCBFSet(ZeroingBarrier):
         return out
 
     def terms(self, ctx: SafetyContext):
+        w_dot = self.w_dot(ctx) if self.row_boundary.per_row else None
+        return self._evaluate(ctx, w_dot, update=True)
+
+    def h_at(self, ctx: SafetyContext) -> np.ndarray:
+        """``h`` of every row at ``ctx``, leaving the set's state (the held-EE lag) as it is: the
+        residual observer's robot part (:mod:`hrc_gym.safety.residual_observer`)."""
+        return self._evaluate(ctx, None, update=False)[0]
+
+    def _evaluate(self, ctx: SafetyContext, w_dot, update: bool):
         rs, hands = ctx.robot, ctx.hands
         labels = self._labels(hands.n)
         N, nq = len(labels), rs.cap_jac.shape[3]
         e, rb = np.empty, self.row_boundary
         t, d, v, v_bar, h, drift, w = e(N), e(N), e(N), e(N), e(N), e(N), e(N)
         n, J_r, A = e((N, 3)), e((N, nq)), e((N, nq))
-        w_dot = self.w_dot(ctx) if rb.per_row else np.zeros(N)
+        w_dot = np.zeros(N) if w_dot is None else w_dot
         inv_m_h, F_lim, k, m_floor, a_b, eps, delta, delta_max, v_ret = self._params
         delta_max = np.full(N, delta_max)
         S, g = hands.n, self._grip
-        self._suspended = self._suspended or self.holding
-        if self._suspended and g >= 0:
+        suspended = self._suspended or self.holding
+        if suspended and g >= 0:
             delta_max[g * S:(g + 1) * S] = np.inf
         _terms(rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_dJdq, ctx.qdd0, ctx.Minv, hands.p, hands.v, hands.a,
                self.capsule_radii, hands.r, rb.per_row, self._w_const, w_dot, inv_m_h, F_lim, k, m_floor, a_b, eps,
                delta, delta_max, v_ret, t, n, d, v, v_bar, h, J_r, A, drift, w)
-        if self._suspended and not self.holding and (g < 0 or d[g * S:(g + 1) * S].min() > 0.0):
-            self._suspended = False  # separated: for d > 0 both boundaries agree, so no lag
+        if update:
+            if suspended and not self.holding and (g < 0 or d[g * S:(g + 1) * S].min() > 0.0):
+                suspended = False  # separated: for d > 0 both boundaries agree, so no lag
+            self._suspended = suspended
         m_r = 1.0 / np.maximum(w, 1e-300)  # >= 1e300 kg where the link cannot move along n
         info = {"d": d, "v": v, "v_bar": v_bar, "t": t, "n": n, "J_r": J_r, "m_r": m_r,
                 "w": w, "w_dot": w_dot, "delta_max": delta_max}

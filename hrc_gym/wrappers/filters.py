@@ -4,13 +4,14 @@ from __future__ import annotations
 from typing import Unpack
 
 import gymnasium as gym
+import numpy as np
 
+from hrc_gym._trusted import trusted
 from hrc_gym.errors import UnknownNameError
-
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.body_regions import BodyRegion, check_contact_type, get_region
 from hrc_gym.safety.contact_boundary import DEFAULT_CONTACT_MARGIN, RowBoundary
-from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.context import HumanSpheres, SafetyContext
 from hrc_gym.safety.residual_observer import R_MAX, ResidualObserver
 from hrc_gym.safety.ssm import SSMSet
 from hrc_gym.safety.tvzcbf import TVZCBFSet
@@ -93,6 +94,7 @@ class TVZCBFFilter(SafetyFilter):
         self.set = TVZCBFSet(self.row_boundary, self.robot.capsule_names, self.robot.capsule_radii, lam=lam, robot=self.robot,
                              sample_time=dt if sampled_contact else None)
         self.observer = ResidualObserver(dt, lam, r_max=as_float(residual_max, "residual_max", low=0.0))
+        self._last_hands: HumanSpheres | None = None  # the tracker's report of the last step
 
     def _contact_type(self, contact_type: str | None) -> str:
         """The contact type the filter assumes: the env's (``contact_type`` env kwarg) unless
@@ -112,7 +114,21 @@ class TVZCBFFilter(SafetyFilter):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         out = super().reset(seed=seed, options=options)
         self.set.reset()  # after the base class's kernel warm-up, which may set it
+        self._last_hands = None
         return out
+
+    def _robot_part(self, ctx: SafetyContext):
+        """With a tracker that is not the true state (latency, noise), the residual observer
+        measures the robot's part of its miss only (:mod:`hrc_gym.safety.residual_observer`)."""
+        last, self._last_hands = self._last_hands, ctx.hands
+        if self.tracker.ideal:
+            return None
+        if last is None or last.n != ctx.hands.n:
+            return np.empty(0)  # no hand prediction yet: no pair to measure, the observer skips the step
+        dt = self.observer.sample_time
+        pred = HumanSpheres.trusted(last.p + dt * last.v + 0.5 * dt * dt * last.a, last.v + dt * last.a, last.a, last.r)
+        return self.set.h_at(trusted(SafetyContext, robot=ctx.robot, Minv=ctx.Minv, qdd0=ctx.qdd0, F_h=ctx.F_h,
+                                     T_h=ctx.T_h, hands=pred))
 
     def filter_torque(self, tau_nom, info: dict):
         # The hand holding the EE (a grasp, not a collision) is a measurement of the cell.

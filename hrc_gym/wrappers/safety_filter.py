@@ -262,7 +262,7 @@ class SafetyFilter(gym.Wrapper):
         raw, hard = self.safety_rows(ctx), self.hard.rows(ctx)
         # the last step's prediction residual (residual_observer.py); dropped below if it makes
         # the problem infeasible, so it never turns an optimal step into a relaxed one
-        rows = raw if self.observer is None else self.observer.correct(raw)
+        rows = raw if self.observer is None else self.observer.correct(raw, self._robot_part(ctx))
         t2 = time.perf_counter()
         tau_c = np.minimum(np.maximum(tau_nom, self._lb), self._ub)  # clip first, then filter (module docstring)
         mode, P, q, A_eq, b_eq = self._objective(tau_nom, tau_c, ctx)
@@ -306,6 +306,11 @@ class SafetyFilter(gym.Wrapper):
                 fields[_BARRIER_KEYS[k]] = np.array(v, copy=True) if isinstance(v, np.ndarray) else v
         fields.update(self.tracker.report)  # the perception bounds the filter assumed (tracker.py)
         return fields
+
+    def _robot_part(self, ctx: SafetyContext) -> np.ndarray | None:
+        """The safety rows' ``h`` with the hand where the last step predicted it, for the residual
+        observer to measure only the robot's part of its miss; None: measure the whole miss."""
+        return None
 
     def _solve(self, rows: Rows, hard: Rows, objective: tuple, tau_c: np.ndarray, ctx: SafetyContext):
         """Eq. (30) with ``rows`` and the hard rows: ``(problem, result, labels)``."""
