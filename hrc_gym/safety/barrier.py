@@ -56,6 +56,24 @@ class Rows:
     def residual(self, tau: np.ndarray) -> np.ndarray:
         return self.A @ tau + self.a
 
+    def controllable(self) -> "Rows":
+        """These inequality rows without those that no torque changes (``A_i = 0``), ``info``
+        kept whole. Such a row (eq. 19 with ``L_g h_i = 0``) constrains no ``τ``: it holds for
+        every torque or for none, decided by the rest of the system alone — the TV-ZCBF rows of
+        the UR5e's shoulder capsule, which lies on the base joint's axis (``J ≡ 0``), have
+        ``a_i < 0`` whenever the hand accelerates toward it faster than ``λ h_i`` (measured in
+        the contact sweep: a hand pushed by the forearm at 2-10 m/s², the shoulder 3-35 cm
+        away with ``h`` = 0.11-0.33 m/s, made 41 of the sweep's 49 ``relaxed`` steps). In a QP
+        it can only make the problem infeasible, never change its solution."""
+        if self.equality:
+            raise ValueError("Rows.controllable: for inequality rows only (a zero equality row is a contradiction)")
+        keep = self.A.any(axis=1)
+        if keep.all():
+            return self
+        idx = np.flatnonzero(keep)
+        return trusted(Rows, A=self.A[idx], a=self.a[idx], labels=tuple(self.labels[i] for i in idx),
+                       equality=False, info=self.info)
+
 
 class ZeroingBarrier(ABC):
     """Base of the TV-ZCBF sets: rows ``A = L_g h``, ``a = L_f h + ∂h/∂t + λ h`` (eq. 19).

@@ -100,7 +100,8 @@ class TVZCBFFilter(SafetyFilter):
         return contact_type
 
     def safety_rows(self, ctx: SafetyContext) -> Rows:
-        return self.set.rows(ctx)
+        # the base-fixed shoulder's rows constrain no torque (Rows.controllable): not QP rows
+        return self.set.rows(ctx).controllable()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         out = super().reset(seed=seed, options=options)

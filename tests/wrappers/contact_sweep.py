@@ -147,8 +147,8 @@ def run(k, t, side, height, *, speed=0.3, steps=80, region="hand", env_kwargs=No
 
 
 def summary(infos) -> dict:
-    """Peak force ratio over all / over optimal steps, contact and non-optimal step counts, and
-    the (robot-caused) cost steps among the optimal ones."""
+    """Peak force ratio over all / over optimal steps, contact, non-optimal and relaxed step
+    counts, and the (robot-caused) cost steps among the optimal ones."""
     opt = [i for i in infos if i["filter_status"] == "optimal"]
     return {
         "max_ratio": max(i["force_ratio"] for i in infos),
@@ -156,6 +156,7 @@ def summary(infos) -> dict:
         "max_force": max(i["contact_force"] for i in infos),
         "contact_steps": sum(i["contact_force"] > 0 for i in infos),
         "non_optimal": len(infos) - len(opt),
+        "relaxed": sum(i["filter_status"] == "relaxed" for i in infos),
         "cost_optimal": sum(i["cost"] for i in opt),
         "cost_robot_optimal": sum(i["cost_robot"] for i in opt),
     }

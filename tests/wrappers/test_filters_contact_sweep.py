@@ -49,6 +49,20 @@ def test_no_robot_caused_cost_in_an_optimal_step_beside_every_link(sweep):
     assert sum(s["cost_robot_optimal"] for s in sweep) == 0
 
 
+def test_relaxed_steps_only_where_the_contact_link_must_brake_harder_than_the_other_rows_allow(sweep):
+    """The hand stands still; a ``relaxed`` step is then no hand too fast. Measured (README, "The
+    guarantee, and when it holds"): 8 steps in 7 of the 140 placements, all pushes on the upper
+    arm and forearm — the link in contact must brake its contact point by 17-25 m/s² along ``n``
+    (the ``@end`` row: stop within ``δ_max`` from ``v̄_c``) or the pushed hand accelerates at
+    6-12 m/s² toward the other links, and the other links' rows (``ḣ >= -λ h``, ``h`` = 0.15-0.6
+    m/s, 5-39 cm away) or the joint-speed rows forbid the torque that would do it, although the
+    torque box alone allows 25-64 m/s². With the shoulder's rows in the QP (``A ≡ 0``, no torque
+    changes them: ``Rows.controllable``) there were 49, on wrist_1 and beside the shoulder too."""
+    relaxed = {cap: sum(s["relaxed"] for s in sweep if s["cap"] == cap) for cap in names.CAPSULES}
+    assert sum(relaxed.values()) <= 10, relaxed
+    assert all(relaxed[cap] == 0 for cap in names.CAPSULES if cap not in ("upper_arm", "forearm")), relaxed
+
+
 @pytest.mark.parametrize("region, speed", [("skull_forehead", 0.3), ("hand", 0.5)])
 def test_no_optimal_step_contact_above_the_limit_stiffer_region_faster_link(region, speed):
     """The upper arm (the link that failed with the rigid contact: 1.38 F_c for the forehead, 1.44

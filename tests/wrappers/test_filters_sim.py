@@ -84,12 +84,15 @@ def test_ssm_stops_the_ee_whenever_d_below_0_2():
 
 
 def test_too_fast_hand_is_flagged_not_crashed():
-    """A hand thrown at the gripper at 2 m/s from 12 cm: Assumption 1 fails."""
+    """A hand thrown at the waiting gripper at 2 m/s, along the line through the EE: Assumption 1
+    fails (measured: 5 relaxed steps; the robot escapes, the hand passes 12 cm away). At 10 cm
+    above that line (passing 6 cm from the links, min h 0.02 m/s) its 10 relaxed steps were all
+    the base-fixed shoulder's rows (``Rows.controllable``): now every step is ``optimal``."""
     infos = _sweep(
         "tvzcbf",
-        ("pass_by", {"start": [0.45, 0.25, 0.40], "end": [0.45, -0.6, 0.40], "speed": 2.0}),
+        ("pass_by", {"start": [0.45, 0.25, 0.30], "end": [0.45, -0.6, 0.30], "speed": 2.0}),
         steps=150,
-        hand_start=(0.45, 0.25, 0.40),
+        hand_start=(0.45, 0.25, 0.30),
     )
     statuses = {i["filter_status"] for i in infos}
     assert "relaxed" in statuses

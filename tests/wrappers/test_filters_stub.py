@@ -135,3 +135,26 @@ def test_fallback_brake_respects_the_joint_rows():
     assert np.all(qdd >= lo - 1e-9) and np.all(qdd <= hi + 1e-9)
     assert qdd[2] < -BRAKE_GAIN * qd[2]  # saturated: braking harder than -K_b q̇ near the range end
     assert np.all(np.abs(tau) <= ROBOT.tau_max)
+
+
+
+def test_a_hand_accelerating_toward_the_base_fixed_shoulder_makes_no_infeasible_row():
+    """The shoulder capsule lies on the base joint's axis (``J ≡ 0``): no torque changes its rows
+    (``A = 0``), so they are no QP rows (``Rows.controllable``), and the step stays ``optimal``.
+    Before, a hand accelerating toward it faster than ``λ h`` made the QP infeasible whatever the
+    torque: 41 of the contact sweep's 49 ``relaxed`` steps (a hand pushed by the forearm)."""
+    k = ROBOT.capsule_names.index("shoulder")
+    env = TVZCBFFilter(StubEnv(hand_pos=(0.0, -0.25, 0.0)), robot=ROBOT)  # 12.5 cm from the shoulder
+    _, info = env.reset(seed=0)
+    info = dict(info, hand_acc=np.array([0.0, 6.0, 0.0]))  # 6 m/s² toward it, at rest
+    fields = env.filter_torque(TAU_NOM, info)
+    s = ROBOT.compute(info["q"], info["qd"], info["q_fingers"], info["qd_fingers"])
+    ctx = SafetyContext.build(s, info["F_h"], info["T_h"], env.tracker.observe(info))
+    full = env.set.rows(ctx)  # one row per pair (eq. 19), the shoulder's among them
+    assert not full.A[k].any() and full.a[k] < -3.0  # infeasible for every torque...
+    assert full.info["h"][k] > 0.2  # ...though the state is far inside the safe set
+    assert fields["filter_status"] == "optimal" and fields["filter_slack"] < 1e-9
+    assert "upper_arm" in fields["filter_active"]  # the rows the robot can act on still act
+    assert env.last_problem.m == full.m - 1 + env.hard.rows(ctx).m  # the shoulder's row left out
+    assert fields["barrier_h"].shape == (len(ROBOT.capsule_names),)  # every pair still reported
+    assert fields["barrier_h"][k] == pytest.approx(full.info["h"][k])

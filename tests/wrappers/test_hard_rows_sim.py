@@ -90,10 +90,12 @@ def test_position_limits_hold_under_a_pushing_nominal():
 
 def test_hand_pressing_the_gripper_onto_the_table_is_flagged_and_the_table_rows_hold():
     # Remark 2 with the table: the gripper held 10 cm over the table, a hand comes down on it at
-    # 1 m/s. The table rows hold throughout; the press is flagged (relaxed: with the in-contact
-    # boundary, which asks a penetrated link to retreat, the human rows alone are infeasible, so
-    # Assumption 1 fails and the filter reports that rather than a trap; measured: 88 relaxed
-    # steps, 3 steps above the limit, all human-caused); a step flagged as a trap names a table row.
+    # 1 m/s. The table rows hold throughout; the press is flagged as the trap it is (measured: 64
+    # relaxed steps, every one trapped — the human rows alone are feasible, not with the hard
+    # rows —, 62 of them naming a table row, the other 2 the joint-speed rows; 3 steps above the
+    # limit, all human-caused). Before the base-fixed shoulder's rows left the QP
+    # (Rows.controllable) its rows, infeasible for every torque under the pressing hand's
+    # acceleration, hid the trap: 85 relaxed steps, none reported as trapped.
     from hrc_gym.control.trajectory import Waypoint, WaypointTrajectory
 
     ctrl = UnifiedTaskController()
@@ -112,4 +114,6 @@ def test_hand_pressing_the_gripper_onto_the_table_is_flagged_and_the_table_rows_
             trapped.append(info["filter_trapped_rows"])
     assert min(dist) > 0.0
     assert relaxed > 0 and robot_cost == 0.0
-    assert all(any(r.startswith("table:") for r in rows) for rows in trapped)
+    hard = ("table:", "qd_lim:", "q_lim:")
+    assert trapped and all(any(r.startswith(hard) for r in rows) for rows in trapped)  # a trap names its hard rows
+    assert sum(any(r.startswith("table:") for r in rows) for rows in trapped) >= 0.9 * len(trapped)  # mostly the table
