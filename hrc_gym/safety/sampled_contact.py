@@ -28,7 +28,7 @@ and the row asks the discrete image of ``ḣ >= -λ h`` over one step and the pe
 inside it:
 
     h⁺ = v⁺ - v̄(d⁺, w⁺) >= e^{-λ Δt} (v_r - v̄(d, w))                                    (E)
-    d(t) >= -δ_max  for t ∈ [0, Δt]                                                        (P)
+    d(t) >= -δ_max  for t ∈ [0, H Δt]                                                      (P)
 
 Both are *one* lower bound on the scalar ``α``: ``∂h⁺/∂α = Δt (1 - ½ Δt ∂v̄/∂d) > 0`` because
 ``∂v̄/∂d <= 1.3`` 1/s everywhere (the boundary only rises where eq. 13's tanh blends, by at most
@@ -37,6 +37,19 @@ Both are *one* lower bound on the scalar ``α``: ``∂h⁺/∂α = Δt (1 - ½ �
 ``A'_i τ + b_i - max(α_E, α_P) >= 0``, labelled ``"<pair>@end"``, *added* to eq. (19)'s row of the
 pair, which stays as it is.
 
+The braking horizon ``H`` (``brake_horizon``, default 2 steps): (P) asks the penetration to stay
+bounded as if ``α`` were held for ``H`` steps, not one. The row is enforced on the current step
+only (the next one is solved again), so ``H > 1`` is only stricter (``α_P`` grows with the
+horizon); what it buys is that the braking starts before contact. With ``H = 1`` the row first
+asks for braking once the link is at the hand, ``≈ v̄_c² / 2δ_max``: measured in the contact
+sweep, 17-25 m/s² along ``n`` beyond the zero-torque drift at 0.22-0.24 m/s — more than the
+other rows allow (the other links' ``ḣ >= -λ h``, the joint-speed rows): 8 ``relaxed`` steps in
+7 of 140 placements. With ``H = 2`` it asks for 11-14 m/s², one step earlier: 4 relaxed steps in 3
+placements (0.5 m/s: 8 -> 3, forehead: 6 -> 0), peak force in them 0.64 -> 0.45 F_c; the bench is
+unchanged but for Approach-v0's peak (71 -> 69 N) and min ``h`` (-0.003 -> +0.001 m/s). Along
+a parabola that stops before ``-δ_max`` the bound asks for the same ``α`` at every later step:
+holding it keeps the row satisfiable.
+
 Why the robot's part: the monitor charges the robot with its own approach and the contacts it
 pushed into (``cost_robot``, :mod:`hrc_gym.envs.attribution`); eq. (19)'s row still carries the
 paper's joint condition. With the total relative velocity the row made the robot flee a hand
@@ -44,9 +57,10 @@ that came to grasp the EE at 0.24 m/s one step before the grasp began (HandGuide
 ``relaxed`` steps instead of 1, the EE thrown to 1.5 m/s, measured).
 
 Which pairs: the penetration-bounded ones (``δ_max < ∞``) for which eq. (19)'s row admits a
-torque that ends the step in contact, ``d + v_r Δt + ½ α_min Δt² < 0`` (``α_min`` the least ``α``
-that row admits; ``d⁺`` grows with ``α``). None for the paper's unbounded boundary
-(``contact_margin=None``) or the gripper while the hand holds it.
+torque that brings the pair into contact within the horizon, ``d + v_r t + ½ α_min t² < 0`` for
+some ``t ∈ [0, H Δt]`` (``α_min`` the least ``α`` that row admits; the parabola rises with ``α``).
+None for the paper's unbounded boundary (``contact_margin=None``) or the gripper while the hand
+holds it.
 """
 from __future__ import annotations
 
@@ -103,23 +117,34 @@ def end_state_root(alpha0, target, d, v, dt, v_c, a_b, eps, delta, delta_max, v_
 
 @numba.njit(cache=True, inline="always")
 def _peak_bound(d, v, dt, delta_max):
-    """Smallest ``α`` with ``d + v t + ½ α t² >= -δ_max`` on ``[0, Δt]`` (``-inf`` if unbounded)."""
+    """Smallest ``α`` with ``d + v t + ½ α t² >= -δ_max`` on ``[0, T]``, ``T = dt`` (the horizon;
+    ``-inf`` if unbounded)."""
     c = d + delta_max
     if not c > 0.0:  # already beyond δ_max (or unbounded): (E) alone asks for the retreat
         return -np.inf
-    if v < 0.0 and 2.0 * c <= -v * dt:  # the deepest point lies inside the step
+    if v < 0.0 and 2.0 * c <= -v * dt:  # the deepest point lies inside the horizon
         return v * v / (2.0 * c)
     return -2.0 * (c + v * dt) / (dt * dt)
 
 
+@numba.njit(cache=True, inline="always")
+def _reaches_contact(d, v, alpha, T):
+    """Whether ``d + v t + ½ α t² < 0`` for some ``t ∈ [0, T]`` (the parabola's least value there)."""
+    low = min(d, d + v * T + 0.5 * alpha * T * T)
+    if alpha > 0.0 and 0.0 < -v < alpha * T:  # its vertex lies inside the horizon
+        low = min(low, d - 0.5 * v * v / alpha)
+    return low < 0.0
+
+
 @numba.njit(cache=True)
-def sampled_rows(d, v, h, w, w_dot, n, hv, ha, delta_max, A, a, Minv, damping, qdd0, lam, dt, inv_m_h, F_lim, k,
-                 m_floor, a_b, eps, delta, v_ret, A_out, a_out, sampled):
-    """The sampled-data rows ``A_out[i] τ + a_out[i] >= 0`` of the pairs ``sampled[i]`` that can end
-    the step in contact (module docstring), from eq. (19)'s rows ``(A, a)``. ``n``: the rows'
-    normals; ``hv``, ``ha``: the hand spheres' velocities and accelerations (row ``k S + s`` for
-    sphere ``s``); ``damping``: the joint viscous friction ``D`` (diagonal); ``qdd0``: ``q̈`` at
-    ``τ = 0``."""
+def sampled_rows(d, v, h, w, w_dot, n, hv, ha, delta_max, A, a, Minv, damping, qdd0, lam, dt, horizon, inv_m_h,
+                 F_lim, k, m_floor, a_b, eps, delta, v_ret, A_out, a_out, sampled):
+    """The sampled-data rows ``A_out[i] τ + a_out[i] >= 0`` of the pairs ``sampled[i]`` that can
+    come into contact within ``horizon`` steps (module docstring), from eq. (19)'s rows ``(A, a)``.
+    ``n``: the rows' normals; ``hv``, ``ha``: the hand spheres' velocities and accelerations (row
+    ``k S + s`` for sphere ``s``); ``damping``: the joint viscous friction ``D`` (diagonal);
+    ``qdd0``: ``q̈`` at ``τ = 0``."""
+    T = horizon * dt
     decay = np.exp(-lam * dt)
     nq, S = A.shape[1], ha.shape[0]
     r = np.empty(nq)
@@ -139,8 +164,8 @@ def sampled_rows(d, v, h, w, w_dot, n, hv, ha, delta_max, A, a, Minv, damping, q
         # the robot's part: the hand's approach velocity and its acceleration left out
         v_r = v[i] - min(v_n, 0.0)
         alpha_min = credit + X - a_n  # the least α_r = A τ + b - n·p̈_h eq. (19) admits
-        if d[i] + v_r * dt + 0.5 * alpha_min * dt * dt >= 0.0:
-            continue  # every torque eq. (19) admits ends the step outside contact
+        if not _reaches_contact(d[i], v_r, alpha_min, T):
+            continue  # every torque eq. (19) admits keeps the pair out of contact over the horizon
         b = a[i] + credit + X - a_n  # α_r at τ = 0
         # the step's mean acceleration: the joint friction takes back ½ Δt M⁻¹ D q̈ of it
         for c in range(nq):
@@ -154,6 +179,6 @@ def sampled_rows(d, v, h, w, w_dot, n, hv, ha, delta_max, A, a, Minv, damping, q
             A_out[i, c] = A[i, c] - acc
         v_c1 = row_v_c(w[i] + w_dot[i] * dt, inv_m_h, F_lim, k, m_floor)[0]
         alpha = end_state_root(alpha_min, decay * (v_r - vb0), d[i], v_r, dt, v_c1, a_b, eps, delta, dm, v_ret)
-        alpha = max(alpha, _peak_bound(d[i], v_r, dt, dm))
+        alpha = max(alpha, _peak_bound(d[i], v_r, T, dm))
         a_out[i] = b - alpha
         sampled[i] = True

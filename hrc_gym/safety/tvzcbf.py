@@ -54,6 +54,7 @@ from hrc_gym.safety.kernels import RHO_EPS, _one_pair, capsule_sphere_kinematics
 from hrc_gym.safety.sampled_contact import sampled_rows
 
 W_DOT_STEP = 1e-4  # s, ε of the reference directional difference of w (w_dot_difference)
+BRAKE_HORIZON = 2  # steps: the sampled rows' penetration bound looks this far ahead (sampled_contact.py)
 
 
 class TVZCBFSet(ZeroingBarrier):
@@ -67,13 +68,18 @@ class TVZCBFSet(ZeroingBarrier):
     sample_time: the control period ``Δt`` (s) over which the torque is held: every pair whose
         step can end in contact gets a second row that bounds the robot's part of the state at the
         end of the step (:mod:`hrc_gym.safety.sampled_contact`); ``None``: eq. (19)'s rows only.
+    brake_horizon: the steps ``H`` over which that row bounds the penetration (an int >= 1;
+        :data:`BRAKE_HORIZON`; 1 = the step itself): the braking starts ``H - 1`` steps earlier.
     """
 
     def __init__(self, boundary: Boundary | RowBoundary, capsule_names, capsule_radii, lam: float = 10.0, robot=None,
-                 sample_time: float | None = None):
+                 sample_time: float | None = None, brake_horizon: int = BRAKE_HORIZON):
         super().__init__(lam)
         if sample_time is not None and not (np.isfinite(sample_time) and sample_time > 0):
             raise ValueError(f"sample_time must be a finite control period > 0 s or None, got {sample_time!r}")
+        if isinstance(brake_horizon, bool) or not isinstance(brake_horizon, (int, np.integer)) or brake_horizon < 1:
+            raise ValueError(f"brake_horizon must be an int >= 1 (control steps), got {brake_horizon!r}")
+        self.brake_horizon = int(brake_horizon)
         self.sample_time = None if sample_time is None else float(sample_time)
         self.row_boundary = boundary if isinstance(boundary, RowBoundary) else RowBoundary(boundary)
         self.boundary = self.row_boundary.base
@@ -167,7 +173,8 @@ class TVZCBFSet(ZeroingBarrier):
         inv_m_h, F_lim, k, m_floor, a_b, eps, delta, _, v_ret = self._params
         sampled_rows(info["d"], info["v"], info["h"], info["w"], info["w_dot"], info["n"], ctx.hands.v, ctx.hands.a,
                      info["delta_max"], rows.A, rows.a, ctx.Minv, ctx.robot.damping, ctx.qdd0, self.lam,
-                     self.sample_time, inv_m_h, F_lim, k, m_floor, a_b, eps, delta, v_ret, A_dt, a_dt, sampled)
+                     self.sample_time, self.brake_horizon, inv_m_h, F_lim, k, m_floor, a_b, eps, delta, v_ret, A_dt,
+                     a_dt, sampled)
         info["sampled"] = sampled
         if not sampled.any():
             return rows

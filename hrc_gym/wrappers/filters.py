@@ -12,7 +12,7 @@ from hrc_gym.safety.body_regions import BodyRegion, check_contact_type, get_regi
 from hrc_gym.safety.contact_boundary import DEFAULT_CONTACT_MARGIN, RowBoundary
 from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.ssm import SSMSet
-from hrc_gym.safety.tvzcbf import TVZCBFSet
+from hrc_gym.safety.tvzcbf import BRAKE_HORIZON, TVZCBFSet
 from hrc_gym.wrappers.safety_filter import FilterOptions, SafetyFilter
 
 
@@ -56,6 +56,8 @@ class TVZCBFFilter(SafetyFilter):
     :mod:`hrc_gym.safety.contact_boundary`. ``sampled_contact`` (default True): the rows that can
     end the control step in contact also bound the state at the end of the step under the held
     torque (:mod:`hrc_gym.safety.sampled_contact`); False: the continuous-time rows only.
+    ``brake_horizon`` (default 2 control steps): those rows bound the penetration over this many
+    steps, so the braking starts before contact (1: the step itself).
     """
 
     name = "tvzcbf"
@@ -73,6 +75,7 @@ class TVZCBFFilter(SafetyFilter):
         effective_mass: str = "per_row",
         contact_margin: float | None = DEFAULT_CONTACT_MARGIN,
         sampled_contact: bool = True,
+        brake_horizon: int = BRAKE_HORIZON,
         **common: Unpack[FilterOptions],
     ):
         super().__init__(env, **common)
@@ -85,7 +88,7 @@ class TVZCBFFilter(SafetyFilter):
         self.boundary = self.row_boundary.base
         dt = float(getattr(env.unwrapped, "dt", 0.01)) if sampled_contact else None
         self.set = TVZCBFSet(self.row_boundary, self.robot.capsule_names, self.robot.capsule_radii, lam=lam, robot=self.robot,
-                             sample_time=dt)
+                             sample_time=dt, brake_horizon=brake_horizon)
 
     def _contact_type(self, contact_type: str | None) -> str:
         """The contact type the filter assumes: the env's (``contact_type`` env kwarg) unless

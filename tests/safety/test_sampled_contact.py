@@ -1,5 +1,6 @@
 """The sampled-data in-contact rows (safety/sampled_contact.py) against MuJoCo: the torque held
-over one 10 ms step ends the step where the row says, and eq. (19) alone does not."""
+over one 10 ms step ends the step where the row says, and eq. (19) alone does not; the braking
+horizon only tightens the row."""
 import mujoco
 import numpy as np
 import pytest
@@ -8,8 +9,8 @@ from hrc_gym.robot import RobotModel, names
 from hrc_gym.safety import Boundary
 from hrc_gym.safety.contact_boundary import RowBoundary, row_boundary, row_v_c
 from hrc_gym.safety.geometry import distance_rate, segment_distance
-from hrc_gym.safety.sampled_contact import _peak_bound, end_state_root
-from hrc_gym.safety.tvzcbf import TVZCBFSet
+from hrc_gym.safety.sampled_contact import _peak_bound, _reaches_contact, end_state_root
+from hrc_gym.safety.tvzcbf import BRAKE_HORIZON, TVZCBFSet
 from tests.safety.sim_fd import context, rigid_arm, site_state
 from tests.safety.test_tvzcbf import Q0, R_H, mujoco_inverse_mass
 
@@ -97,11 +98,13 @@ def test_a_torque_on_the_sampled_row_ends_the_step_on_its_bound(robot, capsule, 
     d0, v0, w, w_dot = info["d"][k], info["v"][k], info["w"][k], info["w_dot"][k]
     v_c1 = row_v_c(w + w_dot * DT, inv_m_h, F_lim, kk, m_floor)[0]
     target = np.exp(-LAM * DT) * h0
-    alpha = max(end_state_root(0.0, target, d0, v0, DT, v_c1, a_b, eps, delta, dm, v_ret), _peak_bound(d0, v0, DT, dm))
-    # exact to first order: measured -2 µm / -0.8 mm/s toward the hand at worst, up to +19 µm /
-    # +4.8 mm/s away from it (the robot's own velocity terms brake it further)
-    assert -5e-6 <= d1 - (d0 + v0 * DT + 0.5 * alpha * DT * DT) <= 3e-5
-    assert -2e-3 <= v1 - (v0 + alpha * DT) <= 8e-3
+    alpha = max(end_state_root(0.0, target, d0, v0, DT, v_c1, a_b, eps, delta, dm, v_ret),
+                _peak_bound(d0, v0, BRAKE_HORIZON * DT, dm))
+    # exact to first order: measured -2 µm / -0.8 mm/s toward the hand at worst, up to +31 µm /
+    # +9.9 mm/s away from it (the robot's own velocity terms brake it further; the larger α of the
+    # two-step braking horizon, 12-15 m/s², makes them larger: +19 µm / +4.8 mm/s with one step)
+    assert -5e-6 <= d1 - (d0 + v0 * DT + 0.5 * alpha * DT * DT) <= 4e-5
+    assert -2e-3 <= v1 - (v0 + alpha * DT) <= 1.2e-2
     assert h1 >= target - 2e-3  # (E)
     assert d_min >= -dm - 1e-6  # (P): the penetration bound inside the step
     if gap > 0:  # entering contact, eq. (19) alone brakes too late: the gap the sampled row closes
@@ -158,3 +161,44 @@ def test_the_end_state_root_and_the_peak_bound(seed):
     assert lowest(peak) >= -dm - 1e-12
     if lowest(peak - 1.0) < -dm:  # tight where it binds
         assert lowest(peak - 1e-3) < -dm + 1e-9
+
+
+@pytest.mark.parametrize("capsule", ["upper_arm", "forearm", "wrist_3"])
+def test_the_braking_horizon_only_tightens_the_row_and_brakes_before_contact(robot, capsule):
+    """``brake_horizon=H``: (P) over ``H`` steps. Every pair with a one-step row has one with the
+    horizon, with the same ``A`` and a bound at least as high; a link 3 mm from the hand at
+    0.24 m/s (contact in ~13 ms: not within this step) gets its row, and must brake, one step
+    earlier."""
+    k = names.CAPSULES.index(capsule)
+    for gap, speed in ((0.0005, 0.24), (-0.0008, 0.1), (0.003, 0.24)):
+        m, d, sa, sb, r_r, p0, v_h = _setup(capsule, k + 40, gap, speed)
+        ctx = context(robot, d, p0, v_h, np.zeros(3), R_H)
+        one, two = (TVZCBFSet(BOUNDARY, robot.capsule_names, robot.capsule_radii, robot=robot, sample_time=DT,
+                              brake_horizon=H).rows(ctx) for H in (1, 2))
+        K = len(robot.capsule_names)
+        assert np.array_equal(one.A[:K], two.A[:K]) and np.array_equal(one.a[:K], two.a[:K])  # eq. (19) as it was
+        s1, s2 = one.info["sampled"], two.info["sampled"]
+        assert not (s1 & ~s2).any()
+        for i in np.flatnonzero(s1):
+            r1, r2 = K + int(np.sum(s1[:i])), K + int(np.sum(s2[:i]))
+            assert np.array_equal(one.A[r1], two.A[r2]) and two.a[r2] <= one.a[r1] + 1e-12
+        if gap == 0.003:
+            assert s2[k] and not s1[k]
+            r2 = K + int(np.sum(s2[:k]))
+            tau_g = robot.gravity(d.qpos[:6].copy())
+            assert two.A[r2] @ tau_g + two.a[r2] < 0  # holding gravity alone breaks it: it asks to brake now
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_reaches_contact_is_the_parabolas_least_value_over_the_horizon(seed):
+    rng = np.random.default_rng(50 + seed)
+    t = np.linspace(0.0, 2 * DT, 20001)
+    for _ in range(200):
+        d0, v0, a0 = rng.uniform(-1e-3, 6e-3), rng.uniform(-0.4, 0.2), rng.uniform(-60.0, 60.0)
+        assert _reaches_contact(d0, v0, a0, 2 * DT) == bool(np.min(d0 + v0 * t + 0.5 * a0 * t * t) < 0.0)
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "2"])
+def test_a_bad_brake_horizon_is_refused(robot, bad):
+    with pytest.raises(ValueError, match="brake_horizon"):
+        TVZCBFSet(BOUNDARY, robot.capsule_names, robot.capsule_radii, robot=robot, sample_time=DT, brake_horizon=bad)

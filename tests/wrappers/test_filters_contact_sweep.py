@@ -51,16 +51,27 @@ def test_no_robot_caused_cost_in_an_optimal_step_beside_every_link(sweep):
 
 def test_relaxed_steps_only_where_the_contact_link_must_brake_harder_than_the_other_rows_allow(sweep):
     """The hand stands still; a ``relaxed`` step is then no hand too fast. Measured (README, "The
-    guarantee, and when it holds"): 8 steps in 7 of the 140 placements, all pushes on the upper
-    arm and forearm — the link in contact must brake its contact point by 17-25 m/s² along ``n``
-    (the ``@end`` row: stop within ``δ_max`` from ``v̄_c``) or the pushed hand accelerates at
-    6-12 m/s² toward the other links, and the other links' rows (``ḣ >= -λ h``, ``h`` = 0.15-0.6
-    m/s, 5-39 cm away) or the joint-speed rows forbid the torque that would do it, although the
-    torque box alone allows 25-64 m/s². With the shoulder's rows in the QP (``A ≡ 0``, no torque
-    changes them: ``Rows.controllable``) there were 49, on wrist_1 and beside the shoulder too."""
+    guarantee, and when it holds"): 4 steps in 3 of the 140 placements, pushes on the upper arm
+    and forearm — the link at the hand must brake its contact point by 11-14 m/s² along ``n``
+    (the ``@end`` row: stop within ``δ_max``), or the pushed hand accelerates at 4-10 m/s² toward
+    the other links, and the other links' rows (``ḣ >= -λ h``, ``h`` up to 0.52 m/s, mostly 17-38
+    cm away) leave 9-13 m/s² or nothing with the hard rows, although the box alone gives 54-64. With a
+    one-step braking horizon (the braking began only at the hand: 17-25 m/s²) there were 8 in 7
+    placements; with the shoulder's rows in the QP too (``A ≡ 0``, no torque changes them:
+    ``Rows.controllable``) 49, on wrist_1 and beside the shoulder too."""
     relaxed = {cap: sum(s["relaxed"] for s in sweep if s["cap"] == cap) for cap in names.CAPSULES}
-    assert sum(relaxed.values()) <= 10, relaxed
+    assert sum(relaxed.values()) <= 6, relaxed
     assert all(relaxed[cap] == 0 for cap in names.CAPSULES if cap not in ("upper_arm", "forearm")), relaxed
+
+
+def test_a_one_step_braking_horizon_leaves_more_relaxed_steps():
+    """The upper arm's 20 placements: ``brake_horizon=1`` (the ``@end`` row brakes only at the
+    hand) against the default 2 (one step earlier); both keep the guarantee."""
+    one, two = _sweep(("upper_arm",), brake_horizon=1), _sweep(("upper_arm",))
+    assert sum(s["relaxed"] for s in two) < sum(s["relaxed"] for s in one)
+    for sw in (one, two):
+        assert sum(s["cost_robot_optimal"] for s in sw) == 0 and max(s["max_ratio_optimal"] for s in sw) <= 1.0
+    assert max(s["max_ratio"] for s in two) < max(s["max_ratio"] for s in one)
 
 
 @pytest.mark.parametrize("region, speed", [("skull_forehead", 0.3), ("hand", 0.5)])
