@@ -155,12 +155,13 @@ def test_the_end_state_root_and_the_peak_bound(seed):
     assert h_end(alpha) >= target and h_end(alpha) == pytest.approx(target, abs=1e-9)
     for start in (alpha + 1.0, alpha - 30.0):  # the same root from any start
         assert end_state_root(start, target, d0, v0, DT, v_c, a_b, eps, delta, dm, v_ret) == pytest.approx(alpha, abs=1e-9)
-    peak = _peak_bound(d0, v0, DT, dm)
-    t = np.linspace(0.0, DT, 20001)
-    lowest = lambda a: np.min(d0 + v0 * t + 0.5 * a * t * t)  # noqa: E731
-    assert lowest(peak) >= -dm - 1e-12
-    if lowest(peak - 1.0) < -dm:  # tight where it binds
-        assert lowest(peak - 1e-3) < -dm + 1e-9
+    for T in (DT, BRAKE_HORIZON * DT, 3 * DT):  # the step, the default braking horizon, a longer one
+        peak = _peak_bound(d0, v0, T, dm)
+        t = np.linspace(0.0, T, 20001)
+        lowest = lambda a: np.min(d0 + v0 * t + 0.5 * a * t * t)  # noqa: E731
+        assert lowest(peak) >= -dm - 1e-12
+        if lowest(peak - 1.0) < -dm:  # tight where it binds
+            assert lowest(peak - 1e-3) < -dm + 1e-9
 
 
 @pytest.mark.parametrize("capsule", ["upper_arm", "forearm", "wrist_3"])
