@@ -33,14 +33,16 @@ sampled-data rows (``"<pair>@end"``) predict the robot's part of the end state o
 
 **Perception.** With the true hand state (the default tracker) the miss is measured whole. A
 tracker that reports the hand late or noisy (:class:`~hrc_gym.wrappers.tracker.HumanTracker`
-with latency or noise) makes the hand's part of the miss mostly its own error: position noise
-enters ``h`` through ``v̄'(d)`` and the prediction over the latency jumps when the hand turns, and
-a correction that takes no credit for a miss in its favour turns zero-mean noise into a margin
-(measured before this rule, PickPlace with 10 mm of noise: 611 relaxed steps instead of 15,
-tracking error 389 mm instead of 45). The filter then measures the robot's part only,
-``h_robot`` = the rows' ``h`` at the robot's new state with the hand where the last step
-predicted it (``p + v Δt + ½ a Δt²``, ``v + a Δt``), which the joint encoders measure exactly;
-the hand's part is the tracker's to cover (its compensation).
+with latency or noise) makes the hand's part of the miss partly its own error: position noise
+enters ``h`` through ``v̄'(d)``, the prediction over the latency jumps when the hand turns, and a
+correction that takes no credit for a miss in its favour turns zero-mean noise into a margin.
+The filter then measures the robot's part only: ``h_robot``, the rows' ``h`` at the robot's new
+state with the hand where the last step predicted it (``p + v Δt + ½ a Δt²``, ``v + a Δt``),
+which the joint encoders measure exactly; the hand's part is the tracker's to cover (its
+compensation). Measured on 24 episodes (Track, Approach, PickPlace × 2 seeds × 4 perception
+settings): the whole miss gave 8 robot-caused violations in ``optimal`` steps and 1260 relaxed
+steps in PickPlace with 5 steps of latency and 5 mm of noise, the robot's part 0 and 146 (0 in
+every other cell either way).
 
 It is reset at every episode start and whenever the torque the row predicted was not the one
 applied (the env's protective stop): the residual is then undefined for one step, and ``c = 0``.

@@ -14,7 +14,7 @@ from hrc_gym.safety.contact_boundary import DEFAULT_CONTACT_MARGIN, RowBoundary
 from hrc_gym.safety.context import HumanSpheres, SafetyContext
 from hrc_gym.safety.residual_observer import R_MAX, ResidualObserver
 from hrc_gym.safety.ssm import SSMSet
-from hrc_gym.safety.tvzcbf import TVZCBFSet
+from hrc_gym.safety.tvzcbf import BRAKE_HORIZON, TVZCBFSet
 from hrc_gym.validate import as_float
 from hrc_gym.wrappers.safety_filter import FilterOptions, SafetyFilter
 
@@ -59,6 +59,8 @@ class TVZCBFFilter(SafetyFilter):
     :mod:`hrc_gym.safety.contact_boundary`. ``sampled_contact`` (default True): the rows that can
     end the control step in contact also bound the state at the end of the step under the held
     torque (:mod:`hrc_gym.safety.sampled_contact`); False: the continuous-time rows only.
+    ``brake_horizon`` (default 2 control steps): those rows bound the penetration over this many
+    steps, so the braking starts before contact (1: the step itself).
     ``residual_max`` (m/s², default 1): each continuous row also asks for what the last step's
     held-torque prediction missed, up to this much (:mod:`hrc_gym.safety.residual_observer`;
     ``info["barrier_residual"]``); 0 turns the correction off.
@@ -79,6 +81,7 @@ class TVZCBFFilter(SafetyFilter):
         effective_mass: str = "per_row",
         contact_margin: float | None = DEFAULT_CONTACT_MARGIN,
         sampled_contact: bool = True,
+        brake_horizon: int = BRAKE_HORIZON,
         residual_max: float = R_MAX,
         **common: Unpack[FilterOptions],
     ):
@@ -92,7 +95,7 @@ class TVZCBFFilter(SafetyFilter):
             eps=eps, contact_margin=contact_margin)
         self.boundary = self.row_boundary.base
         self.set = TVZCBFSet(self.row_boundary, self.robot.capsule_names, self.robot.capsule_radii, lam=lam, robot=self.robot,
-                             sample_time=dt if sampled_contact else None)
+                             sample_time=dt if sampled_contact else None, brake_horizon=brake_horizon)
         self.observer = ResidualObserver(dt, lam, r_max=as_float(residual_max, "residual_max", low=0.0))
         self._last_hands: HumanSpheres | None = None  # the tracker's report of the last step
 
@@ -110,6 +113,11 @@ class TVZCBFFilter(SafetyFilter):
 
     def safety_rows(self, ctx: SafetyContext) -> Rows:
         return self.set.rows(ctx)
+
+    def _qp_rows(self, rows: Rows) -> Rows:
+        # the base-fixed shoulder's rows constrain no torque (Rows.controllable): not QP rows
+        # (they stay in ``info`` and in the residual observer, which works on all pairs)
+        return rows.controllable()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         out = super().reset(seed=seed, options=options)

@@ -266,17 +266,17 @@ class SafetyFilter(gym.Wrapper):
         t2 = time.perf_counter()
         tau_c = np.minimum(np.maximum(tau_nom, self._lb), self._ub)  # clip first, then filter (module docstring)
         mode, P, q, A_eq, b_eq = self._objective(tau_nom, tau_c, ctx)
-        prob, res, labels = self._solve(rows, hard, (P, q, A_eq, b_eq), tau_c, ctx)
+        prob, res, labels, m = self._solve(rows, hard, (P, q, A_eq, b_eq), tau_c, ctx)
         dropped = rows is not raw and res.status != "optimal"
         if dropped:
             rows = raw
-            prob, res, labels = self._solve(rows, hard, (P, q, A_eq, b_eq), tau_c, ctx)
+            prob, res, labels, m = self._solve(rows, hard, (P, q, A_eq, b_eq), tau_c, ctx)
         t3 = time.perf_counter()
         status = res.status
         h = rows.info.get("h")
         if status == "optimal" and h is not None and h.size and float(h.min()) < -RECOVER_TOL:
             status = "recovering"  # the state is outside the filter's own safe set (module docstring)
-        trapped = self._trapped(prob, res, labels, rows.m) if res.status == "relaxed" and hard.m else ()
+        trapped = self._trapped(prob, res, labels, m) if res.status == "relaxed" and hard.m else ()
         self.last_problem, self.last_result = prob, res
         tau = res.x
         if self.observer is not None:
@@ -293,7 +293,7 @@ class SafetyFilter(gym.Wrapper):
             "tau": tau.copy(),
             "filter_correction": math.sqrt(dtau @ dtau),
             "filter_active": _active(labels, res.residual),
-            "filter_hard_slack": float(res.slack[rows.m:].max()) if hard.m else 0.0,
+            "filter_hard_slack": float(res.slack[m:].max()) if hard.m else 0.0,
             "filter_trapped": bool(trapped),
             "filter_trapped_rows": trapped,
             "filter_residual_dropped": dropped,
@@ -312,8 +312,14 @@ class SafetyFilter(gym.Wrapper):
         observer to measure only the robot's part of its miss; None: measure the whole miss."""
         return None
 
+    def _qp_rows(self, rows: Rows) -> Rows:
+        """The safety rows that enter the QP (all of them; a subclass may leave some out)."""
+        return rows
+
     def _solve(self, rows: Rows, hard: Rows, objective: tuple, tau_c: np.ndarray, ctx: SafetyContext):
-        """Eq. (30) with ``rows`` and the hard rows: ``(problem, result, labels)``."""
+        """Eq. (30) with ``rows`` (:meth:`_qp_rows` of them) and the hard rows: ``(problem,
+        result, labels, number of safety rows in the problem)``."""
+        rows = self._qp_rows(rows)
         P, q, A_eq, b_eq = objective
         # G = -A_s, h = a_s (rows A_s τ + a_s >= 0); Rows hold float64 arrays. The hard rows
         # follow the safety rows, marked hard (never relaxed for them).
@@ -326,10 +332,10 @@ class SafetyFilter(gym.Wrapper):
         else:
             prob = QPProblem.trusted(P, q, -rows.A, rows.a, A_eq, b_eq, self._lb, self._ub)
         if prob.m == 0:
-            return prob, self._unfiltered(prob, tau_c), labels  # method I: no QP, the clipped nominal
+            return prob, self._unfiltered(prob, tau_c), labels, rows.m  # method I: no QP, the clipped nominal
         # The clipped nominal minimises the objective without the rows (exactly, for
         # "task"/"joint"; for "paper" it is the controller's eq. (33) optimum): stage 0 hint.
-        return prob, self.qp.solve(prob, fallback=lambda: self._brake(ctx), hint=tau_c), labels
+        return prob, self.qp.solve(prob, fallback=lambda: self._brake(ctx), hint=tau_c), labels, rows.m
 
     def _unfiltered(self, prob: QPProblem, tau_c: np.ndarray) -> QPResult:
         """No safety row: the clipped nominal, exactly (it minimises every objective in the box)."""

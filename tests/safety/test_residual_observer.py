@@ -75,21 +75,24 @@ def test_bad_arguments():
 
 
 def _shortfalls(residual_max):
-    """PickPlace-v0 under TV-ZCBF against a random 1.6 m/s hand: per near-boundary step the
-    worst row's true ``ḣ`` shortfall against ``-λ h``: uncorrected ``r_{k+1}`` and corrected
-    ``r_{k+1} - c_k``."""
+    """PickPlace-v0 under TV-ZCBF against a random 1.6 m/s hand: after every ``optimal`` step,
+    the worst near-boundary row's true ``ḣ`` shortfall against ``-λ h``: uncorrected ``r_{k+1}``
+    and corrected ``r_{k+1} - c_k`` (the base-fixed shoulder's rows, which no torque changes,
+    left out)."""
     ctrl = UnifiedTaskController()
     env = gym.make("hrc_gym/PickPlace-v0", safety_filter="tvzcbf",
                    filter_kwargs={"controller": ctrl, "residual_max": residual_max},
                    human=("random_reach", {"max_speed": 1.6}))
     _, info = env.reset(seed=2)
+    movable = np.array([c != "shoulder" for c in env.unwrapped.capsule_names])
     raw, cor, prev, dropped = [], [], None, 0
     for _ in range(1500):
+        status = info.get("filter_status")
         _, _, term, trunc, info = env.step(ctrl(info))
         h, r = info["barrier_h"], info["barrier_residual"]
         dropped += info["filter_residual_dropped"]
-        if prev is not None and info["filter_status"] != "fallback":
-            near = prev[0] < 0.05
+        if prev is not None and status == "optimal":
+            near = (prev[0] < 0.05) & movable
             if near.any():
                 raw.append(r[near].min())
                 cor.append((r[near] - prev[1][near]).min())
@@ -103,7 +106,7 @@ def _shortfalls(residual_max):
 def test_the_residual_changes_slowly_in_the_physics():
     # the observer's premise: the held-torque prediction's error is nearly the same from one step
     # to the next (the hand's acceleration and the robot's drift change smoothly), so the last
-    # step's residual predicts this step's. Measured: 5th percentile -0.07 -> -0.005 m/s²
+    # step's residual predicts this step's. Measured: 5th percentile -0.09 -> -0.007 m/s²
     raw, cor, dropped = _shortfalls(0.0)
     assert raw.size > 100
     p_raw, p_cor = np.percentile(raw, 5), np.percentile(cor, 5)

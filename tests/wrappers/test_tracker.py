@@ -97,9 +97,9 @@ def test_compensation_in_the_physics_latency_5_noise_5mm():
     comp, info = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005))
     assert raw["cost"] >= 10  # uncompensated: the true margin is violated in optimal steps
     assert comp["cost"] <= raw["cost"] / 3  # measured 47 -> 3 (the velocity error is not covered)
-    # the residual observer (the default) measures the lag's effect on h and asks for it back:
-    # without the tracker's compensation 47 -> 4 (residual_observer.py)
-    observed, _ = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005, compensate=False), 1.0)
+    # with the default residual observer too (it measures only the robot's part of its miss when
+    # the tracker is not the true state, residual_observer.py): measured 3
+    observed, _ = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005), 1.0)
     assert observed["cost"] <= raw["cost"] / 3
     for n in (raw, comp, observed):
         assert n["robot"] == 0 and n["over"] == 0
