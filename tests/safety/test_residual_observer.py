@@ -113,3 +113,39 @@ def test_the_residual_changes_slowly_in_the_physics():
     assert p_raw < -0.02  # the uncorrected rows fall short, step after step
     assert p_cor > p_raw / 4
     assert dropped == 0  # with the correction off there is nothing to drop
+
+
+def test_with_a_noisy_tracker_only_the_robot_part_is_measured():
+    # 5 mm of position noise: the whole miss would be mostly noise (median max |r| 0.36 m/s²,
+    # measured); the robot's part, h at the hand the last step predicted, is not (0.002)
+    from hrc_gym.wrappers import HumanTracker
+
+    ctrl = UnifiedTaskController()
+    env = gym.make("hrc_gym/Approach-v0", safety_filter="tvzcbf",
+                   filter_kwargs={"controller": ctrl, "tracker": HumanTracker(position_noise=0.005, compensate=False)})
+    _, info = env.reset(seed=0)
+    movable = np.array([c != "shoulder" for c in env.unwrapped.capsule_names])
+    worst = []
+    for k in range(200):
+        _, _, _, _, info = env.step(ctrl(info))
+        if k >= 2:
+            worst.append(np.abs(info["barrier_residual"][movable]).max())
+    env.close()
+    assert np.median(worst) < 0.05
+
+
+def test_h_at_is_terms_h_and_keeps_the_set_state():
+    env = gym.make("hrc_gym/HandGuide-v0", safety_filter="tvzcbf")
+    _, info = env.reset(seed=0)
+    f = env
+    while not hasattr(f, "set"):
+        f = f.env
+    from hrc_gym.safety.context import SafetyContext
+
+    s = f.robot.compute(info["q"], info["qd"], info.get("q_fingers"), info.get("qd_fingers"), info.get("payload", 0.0))
+    ctx = SafetyContext.build(s, info["F_h"], info["T_h"], f.tracker.observe(info))
+    f.set.holding, f.set._suspended = False, True  # a held-EE lag the evaluation must not end
+    h = f.set.h_at(ctx)
+    assert f.set._suspended
+    np.testing.assert_array_equal(h, f.set.terms(ctx)[0])
+    env.close()
