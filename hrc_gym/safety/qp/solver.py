@@ -13,9 +13,10 @@ not checked; it goes through three stages:
 2. **relaxed** QP (hard QP infeasible, solver error, or candidate not verified)
    (:mod:`hrc_gym.safety.qp.relax`): slacks ``s >= 0`` with ``G τ - s <= h`` on the *soft*
    rows only (``problem.hard`` marks the rows that are never relaxed: joint limits, the
-   static scene) and ``e`` with ``A τ - e = b``, objective + ``w (‖s‖² + 10 ‖e‖²)``, where
+   static scene) and ``e`` with ``A τ - e = b``, objective + ``w (‖s‖² + 10⁻³ ‖e‖²)``, where
    ``w = relax_weight · max(1, max|P|)`` (scaled so a badly scaled task term cannot out-weigh
-   the slacks). If that has no verified solution (the hard rows and the box conflict), once
+   the slacks): the equality rows (the task's orientation ``T_c``) yield before the human rows
+   (``relax.EQ_WEIGHT``; ``10 ‖e‖²`` in a problem without soft rows). If that has no verified solution (the hard rows and the box conflict), once
    more with slack on every row, the hard ones weighted ``HARD_WEIGHT`` (100) times more:
    always feasible when ``lb <= ub``. A relaxed QP the backend fails on (DAQP's iteration
    limit, measured on 39-row problems) is passed to Clarabel. -> ``"relaxed"``, ``slack`` = true violations of the
