@@ -77,23 +77,27 @@ def test_bad_arguments():
 def _shortfalls(residual_max):
     """PickPlace-v0 under TV-ZCBF against a random 1.6 m/s hand: per near-boundary step the
     worst row's true ``ḣ`` shortfall against ``-λ h``: uncorrected ``r_{k+1}`` and corrected
-    ``r_{k+1} - c_k``."""
+    ``r_{k+1} - c_k``, over the steps whose torque came from a solved (not relaxed) QP: the
+    observer corrects only those (a relaxed step drops the correction), and this episode's relaxed
+    stretch holds hand contacts and a protective stop, which no held-torque prediction covers
+    (-28 m/s² there)."""
     ctrl = UnifiedTaskController()
     env = gym.make("hrc_gym/PickPlace-v0", safety_filter="tvzcbf",
                    filter_kwargs={"controller": ctrl, "residual_max": residual_max},
                    human=("random_reach", {"max_speed": 1.6}))
     _, info = env.reset(seed=2)
-    raw, cor, prev, dropped = [], [], None, 0
+    raw, cor, prev, dropped, solved = [], [], None, 0, False
     for _ in range(1500):
         _, _, term, trunc, info = env.step(ctrl(info))
         h, r = info["barrier_h"], info["barrier_residual"]
         dropped += info["filter_residual_dropped"]
-        if prev is not None and info["filter_status"] != "fallback":
+        if prev is not None and solved and info["filter_status"] != "fallback":
             near = prev[0] < 0.05
             if near.any():
                 raw.append(r[near].min())
                 cor.append((r[near] - prev[1][near]).min())
         prev = (h.copy(), np.maximum(np.minimum(r, 0.0), -1.0))
+        solved = info["filter_status"] in ("optimal", "recovering")
         if term or trunc:
             break
     env.close()
@@ -103,7 +107,7 @@ def _shortfalls(residual_max):
 def test_the_residual_changes_slowly_in_the_physics():
     # the observer's premise: the held-torque prediction's error is nearly the same from one step
     # to the next (the hand's acceleration and the robot's drift change smoothly), so the last
-    # step's residual predicts this step's. Measured: 5th percentile -0.07 -> -0.005 m/s²
+    # step's residual predicts this step's. Measured: 5th percentile -0.084 -> -0.014 m/s²
     raw, cor, dropped = _shortfalls(0.0)
     assert raw.size > 100
     p_raw, p_cor = np.percentile(raw, 5), np.percentile(cor, 5)
