@@ -106,12 +106,13 @@ def _shortfalls(residual_max):
 def test_the_residual_changes_slowly_in_the_physics():
     # the observer's premise: the held-torque prediction's error is nearly the same from one step
     # to the next (the hand's acceleration and the robot's drift change smoothly), so the last
-    # step's residual predicts this step's. Measured: 5th percentile -0.09 -> -0.007 m/s²
+    # step's residual predicts this step's. Measured: steps whose true ḣ falls short of -λ h by
+    # more than 0.01 m/s², 27% -> 7% (what is left: jumps, e.g. a contact starting)
     raw, cor, dropped = _shortfalls(0.0)
     assert raw.size > 100
-    p_raw, p_cor = np.percentile(raw, 5), np.percentile(cor, 5)
-    assert p_raw < -0.02  # the uncorrected rows fall short, step after step
-    assert p_cor > p_raw / 4
+    short_raw, short_cor = np.mean(raw < -0.01), np.mean(cor < -0.01)
+    assert short_raw > 0.15  # the uncorrected rows fall short, step after step
+    assert short_cor < short_raw / 3
     assert dropped == 0  # with the correction off there is nothing to drop
 
 
