@@ -89,7 +89,7 @@ COMMON_ARGS = """
 | ``protective_stop`` | True | brake the arm to a stop when a joint exceeds its speed limit (above); False only flags it |
 | ``contact_damping_ratio`` | 0.05 | damping ratio of the hand-robot contact (a little tissue damping; free-impact peaks stay within 7% of eq. 7) |
 | ``safety_filter`` (``gym.make`` only) | ``None`` | ``"tvzcbf"``, ``"ssm"`` or ``"none"``: wrap in that filter; ``filter_kwargs`` (a mapping) passes its arguments; the filter takes the env's ``body_region`` (a different ``filter_kwargs["body_region"]`` is an error) |
-| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std), compensated by prediction and sphere inflation (``HumanTracker``); an error together with ``filter_kwargs["tracker"]`` |
+| ``sensing_latency``, ``sensing_noise`` (``gym.make`` only) | 0, 0.0 | the filter's human tracker: latency (control steps) and position noise (m, std), as measured (``HumanTracker``; its ``compensate=True``, prediction and sphere inflation, through ``filter_kwargs["tracker"]``); an error together with ``filter_kwargs["tracker"]`` |
 | ``action_scale`` | ``"torque"`` | ``"torque"`` (N m) or ``"normalized"`` (``[-1, 1]`` mapped to ``±tau_max``; a filter then takes the normalized nominal) |
 | ``info_level`` | ``"full"`` | ``"full"``: every ``info`` field above; ``"lean"``: the per-step fields a vector env, the metrics' cost, the filters and the controller need (above) — less to build and to send through a vector env's pipe |
 | ``render_mode`` | None | ``"rgb_array"``, ``"depth_array"`` (headless with ``MUJOCO_GL=egl``) or ``"human"`` |

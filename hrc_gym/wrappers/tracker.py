@@ -12,8 +12,9 @@ to measure how perception degrades safety:
 The reported acceleration is the delayed true one (no noise: differentiated noise is
 unusable, a real system would low-pass it).
 
-**Compensation** (``compensate=True``, the default; it changes nothing without latency
-or noise). With latency ``τ = latency_steps · dt`` the filter would act on where the
+**Compensation** (``compensate=True``; off by default: measured on this version's filter it
+lets the robot approach a hand it sees late faster than ``v̄`` in steps called ``optimal``,
+README "Perception"; it changes nothing without latency or noise). With latency ``τ = latency_steps · dt`` the filter would act on where the
 hand *was*; with noise, on where it *seems* to be. The tracker
 
 1. predicts the hand forward over the latency at constant velocity,
@@ -73,7 +74,7 @@ class HumanTracker:
         position_noise: float = 0.0,
         velocity_noise: float = 0.0,
         radius_margin: float = 0.0,
-        compensate: bool = True,
+        compensate: bool = False,
         hand_acc_bound: float = HAND_ACC_BOUND,
         noise_sigmas: float = 4.0,
         dt: float = 0.01,

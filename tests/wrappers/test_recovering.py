@@ -10,13 +10,17 @@ import hrc_gym  # noqa: F401
 from hrc_gym.control import UnifiedTaskController
 from hrc_gym.metrics import EpisodeRecorder, episode_metrics
 from hrc_gym.wrappers.safety_filter import RECOVER_TOL
+from hrc_gym.wrappers.tracker import HumanTracker
 
 
 def test_no_robot_caused_violation_is_called_optimal_under_latency():
     ctrl = UnifiedTaskController()
-    env = gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf", filter_kwargs={"controller": ctrl},
+    # the reviewer's case: 5 steps of latency, compensated (the tracker's default until this
+    # version; uncompensated the state stays in the set here)
+    env = gym.make("hrc_gym/Track-v0", safety_filter="tvzcbf",
+                   filter_kwargs={"controller": ctrl, "tracker": HumanTracker(latency_steps=5, compensate=True)},
                    human=("approach", {"link": "forearm", "speed": 0.4, "stop_distance": None}),
-                   body_region="hand_finger", sensing_latency=5)
+                   body_region="hand_finger")
     _, info = env.reset(seed=2)
     statuses, rec = collections.Counter(), EpisodeRecorder({"dt": 0.01})
     for _ in range(300):

@@ -24,11 +24,12 @@ def test_latency_delays_by_whole_steps():
 
 def test_compensation_predicts_over_the_latency_and_inflates_by_the_bounds():
     # the hand moves 1 m per 1-s step: constant-velocity prediction is exact, from the first step
-    tr = HumanTracker(latency_steps=3, dt=1.0, hand_acc_bound=0.1, position_noise=0.0)
+    tr = HumanTracker(latency_steps=3, dt=1.0, hand_acc_bound=0.1, position_noise=0.0, compensate=True)
     seen = [tr.observe(_info(k)).p[0, 0] for k in range(8)]
     assert seen == list(range(8))
     assert tr.observe(_info(8)).r[0] == pytest.approx(0.05 + 0.5 * 0.1 * 3.0**2)
-    tr = HumanTracker(latency_steps=5, position_noise=0.005, seed=0)  # the default: compensated
+    assert not HumanTracker(latency_steps=5).compensate  # the default: as measured
+    tr = HumanTracker(latency_steps=5, position_noise=0.005, seed=0, compensate=True)
     r = tr.observe(_info(0)).r[0]
     assert tr.report["tracker_prediction_bound"] == pytest.approx(0.5 * (150 / 5.6) * 0.05**2)
     assert tr.report["tracker_noise_bound"] == pytest.approx(4 * 0.005)
@@ -41,7 +42,7 @@ def test_prediction_error_stays_within_its_bound_for_a_bounded_acceleration():
     # further from the true one than the inflation's prediction part
     a_max, dt, L = 20.0, 0.01, 6
     rng = np.random.default_rng(1)
-    tr = HumanTracker(latency_steps=L, hand_acc_bound=a_max, dt=dt)
+    tr = HumanTracker(latency_steps=L, hand_acc_bound=a_max, dt=dt, compensate=True)
     p, v = np.zeros(3), np.zeros(3)
     worst = 0.0
     for k in range(400):
@@ -94,13 +95,13 @@ def _approach_wrist_2(tracker, residual_max=0.0):
 def test_compensation_in_the_physics_latency_5_noise_5mm():
     # the setting: 5 steps of latency and 5 mm of noise, a hand moving into the arm
     raw, _ = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005, compensate=False))
-    comp, info = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005))
+    comp, info = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005, compensate=True))
     assert raw["cost"] >= 10  # uncompensated: the true margin is violated in optimal steps
     assert comp["cost"] <= raw["cost"] / 3  # measured 39 -> 9 (the velocity error is not covered)
     # with the default residual observer too (it measures only the robot's part of its miss when
     # the tracker is not the true state, residual_observer.py): measured 17 (one chaotic episode;
     # the human-caused cost of a hand the filter sees late, baselines/perception_sweep.py)
-    observed, _ = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005), 1.0)
+    observed, _ = _approach_wrist_2(HumanTracker(latency_steps=5, position_noise=0.005, compensate=True), 1.0)
     assert observed["cost"] <= raw["cost"] / 2
     for n in (raw, comp, observed):
         assert n["robot"] == 0 and n["over"] == 0
