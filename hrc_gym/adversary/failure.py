@@ -209,16 +209,19 @@ def flagged_window(record: dict, first: int, window: int = FLAG_WINDOW) -> dict:
 
 
 def label_for(safety_filter: str, outcome: dict, record: dict | None = None) -> str:
-    """``baseline`` for method I / SSM. For TV-ZCBF ``limit`` if the filter flagged
-    (relaxed/fallback) the first robot-violation step or one of the ``FLAG_WINDOW`` steps
-    before it — the violation follows a step where it said it could not keep the safety
-    rows (Assumption 1/2 failed; later ``optimal`` steps with ``h < 0`` are its recovery,
-    ``ḣ >= -λ h``) — else ``fault``: the robot hurt the human while the filter said ``optimal``."""
+    """``baseline`` for method I / SSM. For TV-ZCBF ``fault`` if any robot-caused violation step
+    has status ``optimal`` (the robot hurt the human while the filter said ``optimal``: since the
+    filter says ``recovering`` outside its own safe set, no such step is a recovery); else
+    ``limit`` if the filter flagged (relaxed/fallback/recovering) the first robot-violation step or
+    one of the ``FLAG_WINDOW`` steps before it — the violation follows a step where it said it
+    could not keep the safety rows (Assumption 1/2 failed) — else ``fault``."""
     if safety_filter != "tvzcbf":
         return "baseline"
     first = outcome["first_robot_violation_step"]
     if first is None:
         return "fixed"  # a TV-ZCBF case without a robot-caused violation
+    if outcome["violation_statuses"].get("optimal", 0):
+        return "fault"
     if record is not None:
         flagged = flagged_window(record, first)
     else:

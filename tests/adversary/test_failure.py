@@ -86,10 +86,18 @@ def test_cli_exit_codes(case, tmp_path, capsys):
 def test_labels():
     o = {"first_robot_violation_step": 12, "violation_statuses": {"optimal": 3}}
     assert label_for("none", o) == label_for("ssm", o) == "baseline"
-    steps = {"filter_status": __import__("numpy").array(["optimal"] * 5 + ["relaxed"] + ["optimal"] * 10)}
-    assert label_for("tvzcbf", o, {"steps": steps}) == "limit"  # relaxed 6 steps before the violation
-    steps["filter_status"][5] = "optimal"
+    steps = {"filter_status": __import__("numpy").array(["optimal"] * 5 + ["relaxed"] + ["optimal"] * 10, dtype="<U10")}
+    # a violating step itself called optimal is a fault, whatever came before it
     assert label_for("tvzcbf", o, {"steps": steps}) == "fault"
+    flagged = {"first_robot_violation_step": 12, "violation_statuses": {"recovering": 2, "relaxed": 1}}
+    assert label_for("tvzcbf", flagged, {"steps": steps}) == "limit"  # relaxed 6 steps before the violation
+    steps["filter_status"][5] = "optimal"
+    steps["filter_status"][12] = "recovering"
+    assert label_for("tvzcbf", flagged, {"steps": steps}) == "limit"  # flagged at the violation itself
+    steps["filter_status"][12] = "optimal"
+    assert label_for("tvzcbf", {"first_robot_violation_step": 12, "violation_statuses": {"recovering": 1}},
+                     {"steps": steps}) == "fault"  # nothing flagged in the window (a later recovering step)
+    assert label_for("tvzcbf", {"first_robot_violation_step": None, "violation_statuses": {}}) == "fixed"
 
 
 def test_outcome_of_counts_statuses():

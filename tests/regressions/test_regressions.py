@@ -41,6 +41,7 @@ def test_limit_cases_are_flagged(replayed):
         pytest.skip("not a limit case")
     first = res.outcome["first_robot_violation_step"]
     assert first is not None and set(flagged_window(res.record, first)) & set(FLAGGED)
+    assert not res.outcome["violation_statuses"].get("optimal", 0)  # no violating step itself called optimal
 
 
 def test_fault_cases_are_gone(replayed, request):
@@ -49,7 +50,8 @@ def test_fault_cases_are_gone(replayed, request):
         pytest.skip("not a fault case")
     request.applymarker(pytest.mark.xfail(strict=True, reason="a TV-ZCBF fault found by the search, the adversary or a bench run: reported, not fixed yet"))
     first = res.outcome["first_robot_violation_step"]
-    assert first is None or set(flagged_window(res.record, first)) & set(FLAGGED)
+    assert first is None or (set(flagged_window(res.record, first)) & set(FLAGGED)
+                             and not res.outcome["violation_statuses"].get("optimal", 0))
 
 
 def test_fixed_cases_stay_fixed(replayed):
