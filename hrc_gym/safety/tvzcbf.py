@@ -47,7 +47,7 @@ import numpy as np
 
 from hrc_gym._trusted import trusted
 from hrc_gym.safety.barrier import Rows, ZeroingBarrier
-from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.context import HumanSpheres, SafetyContext
 from hrc_gym.safety.contact_boundary import RowBoundary, row_boundary, row_v_c
 from hrc_gym.safety.iso15066 import Boundary
 from hrc_gym.safety.kernels import RHO_EPS, _one_pair, capsule_sphere_kinematics
@@ -70,11 +70,16 @@ class TVZCBFSet(ZeroingBarrier):
         end of the step (:mod:`hrc_gym.safety.sampled_contact`); ``None``: eq. (19)'s rows only.
     brake_horizon: the steps ``H`` over which that row bounds the penetration (an int >= 1;
         :data:`BRAKE_HORIZON`; 1 = the step itself): the braking starts ``H - 1`` steps earlier.
+    robot_rows: every free-space pair whose hand moves away also bounds the robot's own approach
+        (``"<pair>~robot"``, module docstring); False: the relative rows only.
     """
 
     def __init__(self, boundary: Boundary | RowBoundary, capsule_names, capsule_radii, lam: float = 10.0, robot=None,
-                 sample_time: float | None = None, brake_horizon: int = BRAKE_HORIZON):
+                 sample_time: float | None = None, brake_horizon: int = BRAKE_HORIZON, robot_rows: bool = True):
         super().__init__(lam)
+        if not isinstance(robot_rows, bool):
+            raise ValueError(f"robot_rows must be a bool, got {robot_rows!r}")
+        self.robot_rows = robot_rows
         if sample_time is not None and not (np.isfinite(sample_time) and sample_time > 0):
             raise ValueError(f"sample_time must be a finite control period > 0 s or None, got {sample_time!r}")
         if isinstance(brake_horizon, bool) or not isinstance(brake_horizon, (int, np.integer)) or brake_horizon < 1:
@@ -168,31 +173,62 @@ class TVZCBFSet(ZeroingBarrier):
             self._suspended = suspended
         m_r = 1.0 / np.maximum(w, 1e-300)  # >= 1e300 kg where the link cannot move along n
         info = {"d": d, "v": v, "v_bar": v_bar, "t": t, "n": n, "J_r": J_r, "m_r": m_r,
-                "w": w, "w_dot": w_dot, "delta_max": delta_max}
+                "w": w, "w_dot": w_dot, "delta_max": delta_max, "suspended": suspended}
         return h, A, drift, labels, info
 
     def rows(self, ctx: SafetyContext):
         """Eq. (19)'s rows, then (with ``sample_time``) one sampled-data row, labelled
         ``"<pair>@end"``, for every pair whose step can end in contact
-        (:mod:`hrc_gym.safety.sampled_contact`); ``info["sampled"]`` marks those pairs, and the
+        (:mod:`hrc_gym.safety.sampled_contact`; ``info["sampled"]`` marks those pairs), then (with
+        ``robot_rows``) the robot's own approach rows ``"<pair>~robot"`` (module docstring). The
         per-pair ``info`` arrays keep one entry per pair."""
         rows = super().rows(ctx)
         info = rows.info
-        if self.sample_time is None or not rows.m:
+        if not rows.m:
             return rows
-        A_dt, a_dt, sampled = np.empty_like(rows.A), np.empty_like(rows.a), np.empty(rows.m, dtype=bool)
-        inv_m_h, F_lim, k, m_floor, a_b, eps, delta, _, v_ret = self._params
-        sampled_rows(info["d"], info["v"], info["h"], info["w"], info["w_dot"], info["n"], ctx.hands.v, ctx.hands.a,
-                     info["delta_max"], rows.A, rows.a, ctx.Minv, ctx.robot.damping, ctx.qdd0, self.lam,
-                     self.sample_time, self.brake_horizon, inv_m_h, F_lim, k, m_floor, a_b, eps, delta, v_ret, A_dt,
-                     a_dt, sampled)
-        info["sampled"] = sampled
-        if not sampled.any():
+        As, as_, labels = [rows.A], [rows.a], rows.labels
+        if self.sample_time is not None:
+            A_dt, a_dt, sampled = np.empty_like(rows.A), np.empty_like(rows.a), np.empty(rows.m, dtype=bool)
+            inv_m_h, F_lim, k, m_floor, a_b, eps, delta, _, v_ret = self._params
+            sampled_rows(info["d"], info["v"], info["h"], info["w"], info["w_dot"], info["n"], ctx.hands.v, ctx.hands.a,
+                         info["delta_max"], rows.A, rows.a, ctx.Minv, ctx.robot.damping, ctx.qdd0, self.lam,
+                         self.sample_time, self.brake_horizon, inv_m_h, F_lim, k, m_floor, a_b, eps, delta, v_ret, A_dt,
+                         a_dt, sampled)
+            info["sampled"] = sampled
+            idx = np.flatnonzero(sampled)
+            if idx.size:
+                As.append(A_dt[idx])
+                as_.append(a_dt[idx])
+                labels = labels + tuple(rows.labels[i] + "@end" for i in idx)
+        if self.robot_rows:
+            idx, A_r, a_r = self._robot_own(ctx, info, rows.a)
+            if idx.size:
+                As.append(A_r[idx])
+                as_.append(a_r[idx])
+                labels = labels + tuple(rows.labels[i] + "~robot" for i in idx)
+        if len(As) == 1:
             return rows
-        idx = np.flatnonzero(sampled)
-        labels = rows.labels + tuple(rows.labels[i] + "@end" for i in idx)
-        return trusted(Rows, A=np.concatenate((rows.A, A_dt[idx])), a=np.concatenate((rows.a, a_dt[idx])),
-                       labels=labels, equality=False, info=info)
+        return trusted(Rows, A=np.concatenate(As), a=np.concatenate(as_), labels=labels, equality=False, info=info)
+
+    def _robot_own(self, ctx: SafetyContext, info: dict, a: np.ndarray):
+        """``(pairs, A_r, a_r)``: every pair's robot's-own-approach row ``A_r τ + a_r >= 0``,
+        ``a_r = ḣ_r|_{τ=0} + λ h_r``, and the pairs that get it: ``d > 0``, not a held EE's gripper
+        pair, and stricter than eq. (19)'s row ``A τ + a >= 0`` (``A_r = A``: ``n``, ``t`` and ``w``
+        depend on positions only, so that is ``a_r < a``). Sets ``info["h_robot"]`` (``h_r``) and
+        ``info["robot_row"]`` (module docstring)."""
+        hands = ctx.hands
+        S = hands.n
+        zero = np.zeros_like(hands.v)
+        still = trusted(SafetyContext, robot=ctx.robot, Minv=ctx.Minv, qdd0=ctx.qdd0, F_h=ctx.F_h, T_h=ctx.T_h,
+                        hands=HumanSpheres.trusted(hands.p, zero, zero, hands.r))
+        w_dot = self.w_dot(still) if self.row_boundary.per_row else None
+        h_r, A_r, drift_r, _, _ = self._evaluate(still, w_dot, update=False)
+        a_r = drift_r + self.lam * h_r
+        keep = (info["d"] > 0.0) & (a_r < a)
+        if info["suspended"] and self._grip >= 0:
+            keep[self._grip * S:(self._grip + 1) * S] = False
+        info["robot_row"], info["h_robot"] = keep, h_r
+        return np.flatnonzero(keep), A_r, a_r
 
 
 @numba.njit(cache=True)

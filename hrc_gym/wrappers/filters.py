@@ -64,6 +64,8 @@ class TVZCBFFilter(SafetyFilter):
     ``residual_max`` (m/s², default 1): each continuous row also asks for what the last step's
     held-torque prediction missed, up to this much (:mod:`hrc_gym.safety.residual_observer`;
     ``info["barrier_residual"]``); 0 turns the correction off.
+    ``robot_rows`` (default True): a pair whose hand moves away also bounds the robot's own
+    approach ``v_r = -n·ṗ_r`` by ``v̄`` (the hand may stop; :mod:`hrc_gym.safety.tvzcbf`).
     """
 
     name = "tvzcbf"
@@ -83,6 +85,7 @@ class TVZCBFFilter(SafetyFilter):
         sampled_contact: bool = True,
         brake_horizon: int = BRAKE_HORIZON,
         residual_max: float = R_MAX,
+        robot_rows: bool = True,
         **common: Unpack[FilterOptions],
     ):
         super().__init__(env, **common)
@@ -95,7 +98,8 @@ class TVZCBFFilter(SafetyFilter):
             eps=eps, contact_margin=contact_margin)
         self.boundary = self.row_boundary.base
         self.set = TVZCBFSet(self.row_boundary, self.robot.capsule_names, self.robot.capsule_radii, lam=lam, robot=self.robot,
-                             sample_time=dt if sampled_contact else None, brake_horizon=brake_horizon)
+                             sample_time=dt if sampled_contact else None, brake_horizon=brake_horizon,
+                             robot_rows=robot_rows)
         self.observer = ResidualObserver(dt, lam, r_max=as_float(residual_max, "residual_max", low=0.0))
         self._last_hands: HumanSpheres | None = None  # the tracker's report of the last step
 
