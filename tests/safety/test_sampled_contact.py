@@ -120,8 +120,9 @@ def test_eq_19_rows_are_kept_bit_for_bit_and_far_pairs_get_no_sampled_row(robot)
         mujoco.mj_forward(m, d)
         ctx = context(robot, d, np.array([0.3, -0.3, 0.4]) + rng.uniform(-0.1, 0.1, 3), rng.uniform(-0.5, 0.5, 3),
                       rng.uniform(-2, 2, 3), R_H)
-        ct = TVZCBFSet(BOUNDARY, robot.capsule_names, robot.capsule_radii, robot=robot).rows(ctx)
-        sd = TVZCBFSet(BOUNDARY, robot.capsule_names, robot.capsule_radii, robot=robot, sample_time=DT).rows(ctx)
+        ct = TVZCBFSet(BOUNDARY, robot.capsule_names, robot.capsule_radii, robot=robot, robot_rows=False).rows(ctx)
+        sd = TVZCBFSet(BOUNDARY, robot.capsule_names, robot.capsule_radii, robot=robot, sample_time=DT,
+                       robot_rows=False).rows(ctx)  # the sampled rows alone (the robot rows come after)
         K = ct.m
         assert np.array_equal(sd.A[:K], ct.A) and np.array_equal(sd.a[:K], ct.a) and sd.labels[:K] == ct.labels
         assert sd.m == K + sd.info["sampled"].sum()
@@ -129,7 +130,8 @@ def test_eq_19_rows_are_kept_bit_for_bit_and_far_pairs_get_no_sampled_row(robot)
         assert far.any() and not sd.info["sampled"][far].any()
     paper = RowBoundary(Boundary.paper(), contact_margin=None)  # no penetration bound: never tightened
     ctx = context(robot, d, np.array([0.45, 0.0, 0.3]), np.array([0.0, 0.0, 0.3]), np.zeros(3), R_H)
-    rows = TVZCBFSet(paper, robot.capsule_names, robot.capsule_radii, robot=robot, sample_time=DT).rows(ctx)
+    rows = TVZCBFSet(paper, robot.capsule_names, robot.capsule_radii, robot=robot, sample_time=DT,
+                     robot_rows=False).rows(ctx)
     assert not rows.info["sampled"].any() and rows.m == len(robot.capsule_names)
 
 

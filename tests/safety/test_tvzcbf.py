@@ -6,7 +6,6 @@ import pytest
 from hrc_gym.robot import RobotModel, names
 from hrc_gym.safety import Boundary
 from hrc_gym.safety.contact_boundary import RowBoundary
-from hrc_gym.safety.barrier import ZeroingBarrier
 from hrc_gym.safety.geometry import distance_rate, segment_distance
 from hrc_gym.safety.tvzcbf import TVZCBFSet
 from tests.safety.sim_fd import central_difference, context, rigid_arm, site_state
@@ -80,7 +79,8 @@ def test_predicted_h_dot_matches_simulation(robot, capsule, regime, effective_ma
         p, v, acc = motion(t)
         rows = TVZCBFSet(boundary, robot.capsule_names, robot.capsule_radii, robot=robot).rows(
             context(robot, d, p, v, acc, R_H))
-        return np.r_[ZeroingBarrier.h_dot(rows, tau, 10.0)[k], rows.info["h"][k]]
+        h = rows.info["h"]  # eq. (19)'s rows come first (then any "~robot" rows)
+        return np.r_[rows.A[k] @ tau + rows.a[k] - 10.0 * h[k], h[k]]
 
     (h_mid, _, clamped, credit), (h_dot_fd, _, _, _) = central_difference(m, d, tau, h_measured)
     mujoco.mj_resetData(m, d)  # replay the same motion for the prediction at the middle sample
@@ -116,3 +116,85 @@ def test_w_dot_exact_matches_central_difference(robot, seed):
     assert err[2] < 1e-8  # measured <= 1.4e-9
     # the difference converges to it as eps² (exact, not merely close): 10x smaller step, ~100x smaller error
     assert 30 < err[0] / err[1] < 300
+
+
+@pytest.mark.parametrize("effective_mass", ["per_row", "paper"])
+@pytest.mark.parametrize("capsule", names.CAPSULES)
+@pytest.mark.parametrize("regime", ["interior", "end"])
+def test_robot_row_predicts_h_dot_once_the_hand_stops(robot, capsule, regime, effective_mass):
+    """The robot's-own-approach row (``"<pair>~robot"``, h_r = v_r - v̄ with the hand held still):
+    the row built while the hand retreats and accelerates away predicts ḣ_r of the robot's motion
+    measured in MuJoCo with the hand stopped where it is (the tailgate: the hand stops abruptly)."""
+    m, d = rigid_arm(1e-5)
+    seed = 17 * names.CAPSULES.index(capsule) + 5 + (regime == "end")
+    rng = np.random.default_rng(seed)
+    q_init, qd_init = Q0 + rng.uniform(-0.3, 0.3, 6), rng.uniform(-0.8, 0.8, 6)
+    d.qpos[:6], d.qvel[:6] = q_init, qd_init
+    mujoco.mj_forward(m, d)
+    k = names.CAPSULES.index(capsule)
+    sa, sb = names.capsule_sites(capsule)
+    a, b = d.site(sa).xpos.copy(), d.site(sb).xpos.copy()
+    r_r = m.geom(names.capsule_geom(capsule)).size[0]
+    axis = (b - a) / np.linalg.norm(b - a)
+    perp = np.cross(axis, rng.normal(size=3))
+    perp /= np.linalg.norm(perp)
+    p0 = a + 0.4 * (b - a) + perp * (r_r + R_H + 0.12) if regime == "interior" else \
+        b + axis * (r_r + R_H + 0.12) + 0.03 * perp
+    n0 = segment_distance(p0, a, b, r_r, R_H).n
+    v_h = 0.6 * n0 + rng.uniform(-0.3, 0.3, 3)  # moving away along n (n·v_h ~ 0.6 m/s) ...
+    a_h = 1.5 * n0 + rng.uniform(-0.5, 0.5, 3)  # ... and accelerating away
+    boundary = RowBoundary(Boundary.paper(), effective_mass=effective_mass)
+    tau = rng.uniform(-0.3, 0.3, 6) * robot.tau_max + robot.gravity(d.qpos[:6])
+
+    def h_measured(m, d, t):  # the hand stopped at p0
+        (pa, va), (pb, vb) = site_state(m, d, sa), site_state(m, d, sb)
+        sd = segment_distance(p0, pa, pb, r_r, R_H)
+        w = mujoco_inverse_mass(m, d, sa, sb, sd.t, sd.n)
+        m_r = np.inf if w == 0.0 else 1.0 / w  # the base's shoulder cannot move along n
+        return np.array([distance_rate(sd, np.zeros(3), va, vb) - boundary.v_bar(sd.d, m_r), sd.d])
+
+    def predicted(m, d, t):  # the row the filter builds while the hand still moves
+        rows = TVZCBFSet(boundary, robot.capsule_names, robot.capsule_radii, robot=robot).rows(
+            context(robot, d, p0, v_h, a_h, R_H))
+        j = rows.labels.index(capsule + "~robot")
+        h_r = rows.info["h_robot"][k]
+        assert np.array_equal(rows.A[j], rows.A[k]) and rows.a[j] < rows.a[k]  # same A, stricter
+        return np.r_[rows.A[j] @ tau + rows.a[j] - 10.0 * h_r, h_r]
+
+    (h_mid, dist), (h_dot_fd, _) = central_difference(m, d, tau, h_measured)
+    mujoco.mj_resetData(m, d)
+    d.qpos[:6], d.qvel[:6] = q_init, qd_init
+    (pred_hdot, pred_h), _ = central_difference(m, d, tau, predicted)
+    assert dist > 0.05
+    assert pred_h == pytest.approx(h_mid, abs=1e-9)
+    assert pred_hdot == pytest.approx(h_dot_fd, rel=1e-6, abs=1e-6)
+
+
+@pytest.mark.parametrize("hand_v", [0.0, -0.6])
+def test_robot_rows_only_where_stricter(robot, hand_v):
+    """A hand that stands or approaches along n: eq. (19)'s row implies the robot's (a_r >= a),
+    so no ``~robot`` row; ``robot_rows=False`` never adds one; a non-bool is refused."""
+    from hrc_gym.safety.context import HumanSpheres, SafetyContext
+
+    s = robot.compute(Q0, np.full(6, 0.3))
+    c = s.cap_pos[3].mean(axis=0)
+    p = c + np.array([0.0, 0.0, 0.25])
+    tv = TVZCBFSet(RowBoundary(Boundary.paper()), robot.capsule_names, robot.capsule_radii, robot=robot)
+    rows = tv.rows(SafetyContext.build(s, np.zeros(3), np.zeros(3), HumanSpheres.one(p, np.zeros(3), np.zeros(3), R_H)))
+    n = rows.info["n"]
+    K = len(robot.capsule_names)
+    v = hand_v * n[3]  # along the forearm's normal: the forearm's hand approaches (or stands)
+    rows = tv.rows(SafetyContext.build(s, np.zeros(3), np.zeros(3), HumanSpheres.one(p, v, np.zeros(3), R_H)))
+    approaching = [i for i in range(K) if n[i] @ v <= 0.0]
+    assert 3 in approaching and not any(rows.labels[j] == robot.capsule_names[i] + "~robot"
+                                        for j in range(rows.m) for i in approaching)
+    if hand_v == 0.0:
+        assert rows.m == K and np.array_equal(rows.info["h_robot"], rows.info["h"])
+    off = TVZCBFSet(RowBoundary(Boundary.paper()), robot.capsule_names, robot.capsule_radii, robot=robot,
+                    robot_rows=False)
+    v_away = 0.6 * n[3]
+    assert off.rows(SafetyContext.build(s, np.zeros(3), np.zeros(3), HumanSpheres.one(p, v_away, np.zeros(3), R_H))).m == K
+    assert "forearm~robot" in tv.rows(
+        SafetyContext.build(s, np.zeros(3), np.zeros(3), HumanSpheres.one(p, v_away, np.zeros(3), R_H))).labels
+    with pytest.raises(ValueError, match="robot_rows"):
+        TVZCBFSet(RowBoundary(Boundary.paper()), robot.capsule_names, robot.capsule_radii, robot=robot, robot_rows=1)
