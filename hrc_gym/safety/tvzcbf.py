@@ -47,7 +47,7 @@ import numpy as np
 
 from hrc_gym._trusted import trusted
 from hrc_gym.safety.barrier import Rows, ZeroingBarrier
-from hrc_gym.safety.context import HumanSpheres, SafetyContext
+from hrc_gym.safety.context import SafetyContext
 from hrc_gym.safety.contact_boundary import RowBoundary, row_boundary, row_v_c
 from hrc_gym.safety.iso15066 import Boundary
 from hrc_gym.safety.kernels import RHO_EPS, _one_pair, capsule_sphere_kinematics
@@ -216,13 +216,19 @@ class TVZCBFSet(ZeroingBarrier):
         pair, and stricter than eq. (19)'s row ``A τ + a >= 0`` (``A_r = A``: ``n``, ``t`` and ``w``
         depend on positions only, so that is ``a_r < a``). Sets ``info["h_robot"]`` (``h_r``) and
         ``info["robot_row"]`` (module docstring)."""
-        hands = ctx.hands
-        S = hands.n
-        zero = np.zeros_like(hands.v)
-        still = trusted(SafetyContext, robot=ctx.robot, Minv=ctx.Minv, qdd0=ctx.qdd0, F_h=ctx.F_h, T_h=ctx.T_h,
-                        hands=HumanSpheres.trusted(hands.p, zero, zero, hands.r))
-        w_dot = self.w_dot(still) if self.row_boundary.per_row else None
-        h_r, A_r, drift_r, _, _ = self._evaluate(still, w_dot, update=False)
+        rs, hands = ctx.robot, ctx.hands
+        S, N, nq = hands.n, info["d"].shape[0], rs.cap_jac.shape[3]
+        zero, e = np.zeros_like(hands.v), np.empty
+        w_dot = np.zeros(N)
+        if self.row_boundary.per_row:  # ẇ with the hand still
+            _w_dot_exact(rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_djac, ctx.Minv, self.robot.coriolis_matrix(rs),
+                         hands.p, zero, self.capsule_radii, hands.r, w_dot)
+        h_r, drift_r, A_r = e(N), e(N), e((N, nq))
+        inv_m_h, F_lim, k, m_floor, a_b, eps, delta, _, v_ret = self._params
+        _terms(rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_dJdq, ctx.qdd0, ctx.Minv, hands.p, zero, zero,
+               self.capsule_radii, hands.r, self.row_boundary.per_row, self._w_const, w_dot, inv_m_h, F_lim, k, m_floor,
+               a_b, eps, delta, info["delta_max"], v_ret, e(N), e((N, 3)), e(N), e(N), e(N), h_r, e((N, nq)), A_r,
+               drift_r, e(N))
         a_r = drift_r + self.lam * h_r
         keep = (info["d"] > 0.0) & (a_r < a)
         if info["suspended"] and self._grip >= 0:
