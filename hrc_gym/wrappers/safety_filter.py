@@ -49,6 +49,7 @@ names the violated human rows and the active hard rows.
 
 ``"recovering"``: the QP was solved (every row holds for the returned torque), but the state
 it was solved at is already outside the filter's own safe set: some row's ``h_i < -0.005`` m/s
+(eq. 19's rows, or a robot's-own-approach row's ``h_r`` where the QP has it)
 (``RECOVER_TOL``, half the monitor's 0.01 m/s hold tolerance, so a state that has slid half-way
 to a counted violation is reported before the monitor counts one). The rows then only drive
 ``h_i`` back at rate ``λ``; the guarantee ``h_i >= 0`` does not hold on such a step, and the
@@ -276,6 +277,9 @@ class SafetyFilter(gym.Wrapper):
         h = rows.info.get("h")
         if status == "optimal" and h is not None and h.size and float(h.min()) < -RECOVER_TOL:
             status = "recovering"  # the state is outside the filter's own safe set (module docstring)
+        kept = rows.info.get("robot_row")
+        if status == "optimal" and kept is not None and kept.any() and float(rows.info["h_robot"][kept].min()) < -RECOVER_TOL:
+            status = "recovering"  # ... or outside a robot's-own-approach row's set (TVZCBFSet robot_rows)
         trapped = self._trapped(prob, res, labels, m) if res.status == "relaxed" and hard.m else ()
         self.last_problem, self.last_result = prob, res
         tau = res.x

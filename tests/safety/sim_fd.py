@@ -22,6 +22,17 @@ def rigid_arm(dt: float = 1e-5):
     return m, mujoco.MjData(m)
 
 
+def capsule_frame(m, d, capsule: str, rng):
+    """``(a, b, r_r, axis, perp)`` of ``capsule`` at MuJoCo's current state: its end points, radius,
+    unit axis and a random unit vector perpendicular to it (drawn from ``rng``)."""
+    sa, sb = names.capsule_sites(capsule)
+    a, b = d.site(sa).xpos.copy(), d.site(sb).xpos.copy()
+    r_r = m.geom(names.capsule_geom(capsule)).size[0]
+    axis = (b - a) / np.linalg.norm(b - a)
+    perp = np.cross(axis, rng.normal(size=3))
+    return a, b, r_r, axis, perp / np.linalg.norm(perp)
+
+
 def site_state(m, d, site: str) -> tuple[np.ndarray, np.ndarray]:
     sid = m.site(site).id
     v6 = np.zeros(6)

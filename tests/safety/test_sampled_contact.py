@@ -11,7 +11,7 @@ from hrc_gym.safety.contact_boundary import RowBoundary, row_boundary, row_v_c
 from hrc_gym.safety.geometry import distance_rate, segment_distance
 from hrc_gym.safety.sampled_contact import _peak_bound, _reaches_contact, end_state_root
 from hrc_gym.safety.tvzcbf import BRAKE_HORIZON, TVZCBFSet
-from tests.safety.sim_fd import context, rigid_arm, site_state
+from tests.safety.sim_fd import capsule_frame, context, rigid_arm, site_state
 from tests.safety.test_tvzcbf import Q0, R_H, mujoco_inverse_mass
 
 DT = 0.01
@@ -40,11 +40,7 @@ def _setup(capsule, seed, gap, speed):
     d.qpos[:6], d.qvel[:6] = Q0 + rng.uniform(-0.3, 0.3, 6), rng.uniform(-0.2, 0.2, 6)
     mujoco.mj_forward(m, d)
     sa, sb = names.capsule_sites(capsule)
-    a, b = d.site(sa).xpos.copy(), d.site(sb).xpos.copy()
-    r_r = m.geom(names.capsule_geom(capsule)).size[0]
-    axis = (b - a) / np.linalg.norm(b - a)
-    perp = np.cross(axis, rng.normal(size=3))
-    perp /= np.linalg.norm(perp)
+    a, b, r_r, axis, perp = capsule_frame(m, d, capsule, rng)
     ja, jb = np.zeros((3, m.nv)), np.zeros((3, m.nv))
     mujoco.mj_jacSite(m, d, ja, None, m.site(sa).id)
     mujoco.mj_jacSite(m, d, jb, None, m.site(sb).id)

@@ -8,7 +8,7 @@ from hrc_gym.safety import Boundary
 from hrc_gym.safety.contact_boundary import RowBoundary
 from hrc_gym.safety.geometry import distance_rate, segment_distance
 from hrc_gym.safety.tvzcbf import TVZCBFSet
-from tests.safety.sim_fd import central_difference, context, rigid_arm, site_state
+from tests.safety.sim_fd import capsule_frame, central_difference, context, rigid_arm, site_state
 
 Q0 = np.array([-0.3007, -1.7129, 1.8115, -1.6694, -1.5708, -1.8715])
 R_H = 0.05
@@ -34,6 +34,16 @@ def mujoco_inverse_mass(m, d, sa, sb, t, n):
     return float(J_r @ x)
 
 
+def _random_arm(capsule, seed, dt):
+    """The rigid arm at a random state near ``Q0`` (seeded) and ``capsule``'s frame there."""
+    m, d = rigid_arm(dt)
+    rng = np.random.default_rng(seed)
+    q_init, qd_init = Q0 + rng.uniform(-0.3, 0.3, 6), rng.uniform(-0.8, 0.8, 6)
+    d.qpos[:6], d.qvel[:6] = q_init, qd_init
+    mujoco.mj_forward(m, d)
+    return m, d, rng, q_init, qd_init, capsule_frame(m, d, capsule, rng)
+
+
 @pytest.mark.parametrize("effective_mass", ["per_row", "paper"])
 @pytest.mark.parametrize("capsule", names.CAPSULES)
 @pytest.mark.parametrize("regime", ["interior", "end", "contact"])
@@ -41,19 +51,10 @@ def test_predicted_h_dot_matches_simulation(robot, capsule, regime, effective_ma
     # Inside contact v̄ bends on the scale of δ_max ~ 1.5 mm (third derivative ~ |v_c|/δ_max^3):
     # the reference's own central-difference error at 1e-5 s is ~1e-6 rel. (it falls as dt²:
     # at 2e-6 s 4 of 14 contact cases were still at 1.3e-6), so sample 10x finer.
-    m, d = rigid_arm(1e-6 if regime == "contact" else 1e-5)
-    seed = 17 * names.CAPSULES.index(capsule) + (regime == "end")
-    rng = np.random.default_rng(seed)
-    q_init, qd_init = Q0 + rng.uniform(-0.3, 0.3, 6), rng.uniform(-0.8, 0.8, 6)
-    d.qpos[:6], d.qvel[:6] = q_init, qd_init
-    mujoco.mj_forward(m, d)
+    m, d, rng, q_init, qd_init, (a, b, r_r, axis, perp) = _random_arm(
+        capsule, 17 * names.CAPSULES.index(capsule) + (regime == "end"), 1e-6 if regime == "contact" else 1e-5)
     k = names.CAPSULES.index(capsule)
     sa, sb = names.capsule_sites(capsule)
-    a, b = d.site(sa).xpos.copy(), d.site(sb).xpos.copy()
-    r_r = m.geom(names.capsule_geom(capsule)).size[0]
-    axis = (b - a) / np.linalg.norm(b - a)
-    perp = np.cross(axis, rng.normal(size=3))
-    perp /= np.linalg.norm(perp)
     if regime == "interior":
         p0 = a + 0.4 * (b - a) + perp * (r_r + R_H + 0.12)
     elif regime == "contact":  # 0.7 mm inside the link: the penetration branch of v̄
@@ -125,19 +126,10 @@ def test_robot_row_predicts_h_dot_once_the_hand_stops(robot, capsule, regime, ef
     """The robot's-own-approach row (``"<pair>~robot"``, h_r = v_r - v̄ with the hand held still):
     the row built while the hand retreats and accelerates away predicts ḣ_r of the robot's motion
     measured in MuJoCo with the hand stopped where it is (the tailgate: the hand stops abruptly)."""
-    m, d = rigid_arm(1e-5)
-    seed = 17 * names.CAPSULES.index(capsule) + 5 + (regime == "end")
-    rng = np.random.default_rng(seed)
-    q_init, qd_init = Q0 + rng.uniform(-0.3, 0.3, 6), rng.uniform(-0.8, 0.8, 6)
-    d.qpos[:6], d.qvel[:6] = q_init, qd_init
-    mujoco.mj_forward(m, d)
+    m, d, rng, q_init, qd_init, (a, b, r_r, axis, perp) = _random_arm(
+        capsule, 17 * names.CAPSULES.index(capsule) + 5 + (regime == "end"), 1e-5)
     k = names.CAPSULES.index(capsule)
     sa, sb = names.capsule_sites(capsule)
-    a, b = d.site(sa).xpos.copy(), d.site(sb).xpos.copy()
-    r_r = m.geom(names.capsule_geom(capsule)).size[0]
-    axis = (b - a) / np.linalg.norm(b - a)
-    perp = np.cross(axis, rng.normal(size=3))
-    perp /= np.linalg.norm(perp)
     p0 = a + 0.4 * (b - a) + perp * (r_r + R_H + 0.12) if regime == "interior" else \
         b + axis * (r_r + R_H + 0.12) + 0.03 * perp
     n0 = segment_distance(p0, a, b, r_r, R_H).n
