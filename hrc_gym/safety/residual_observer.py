@@ -36,7 +36,7 @@ tracker that reports the hand late or noisy (:class:`~hrc_gym.wrappers.tracker.H
 with latency or noise) makes the hand's part of the miss partly its own error: position noise
 enters ``h`` through ``v̄'(d)``, the prediction over the latency jumps when the hand turns, and a
 correction that takes no credit for a miss in its favour turns zero-mean noise into a margin.
-The filter then measures the robot's part only: ``h_robot``, the rows' ``h`` at the robot's new
+The filter then measures the robot's part only: ``h_robot_part``, the rows' ``h`` at the robot's new
 state with the hand where the last step predicted it (``p + v Δt + ½ a Δt²``, ``v + a Δt``),
 which the joint encoders measure exactly; the hand's part is then covered by nothing (the
 tracker's compensation is opt-in, README "Perception"). Measured on 24 episodes (Track, Approach, PickPlace × 2 seeds × 4 perception
@@ -81,9 +81,9 @@ class ResidualObserver:
         self._h_pred = None
         self._pending = None
 
-    def correct(self, rows: Rows, h_robot: np.ndarray | None = None) -> Rows:
+    def correct(self, rows: Rows, h_robot_part: np.ndarray | None = None) -> Rows:
         """``rows`` with ``c_i`` added to the continuous rows' ``a``; ``rows.info["residual"]``
-        (m/s², per pair; 0 where undefined) is the measured ``r_i``. ``h_robot``: the rows' ``h``
+        (m/s², per pair; 0 where undefined) is the measured ``r_i``. ``h_robot_part``: the rows' ``h``
         at this state of the robot but with the hand where the last step predicted it (constant
         acceleration); given, only the robot's part of the miss is measured (module docstring)."""
         h = rows.info["h"]
@@ -93,7 +93,7 @@ class ResidualObserver:
         pred = self._h_pred
         self._h_pred = None
         self._pending = (h, rows.A, a)  # the uncorrected model's prediction (rows are not mutated)
-        seen = h if h_robot is None else h_robot
+        seen = h if h_robot_part is None else h_robot_part
         if pred is not None and pred.shape == seen.shape:
             a = a.copy()
             if not _correct(seen, pred, 1.0 / self.sample_time, self.r_max, r, a):

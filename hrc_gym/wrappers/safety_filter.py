@@ -71,7 +71,8 @@ conditions; ``"solver"``; ``"relaxed"``; ``"fallback"``; :data:`hrc_gym.safety.q
 ``filter_slack`` (max row violation of the returned τ), ``tau_nominal``, ``tau``, ``filter_correction``
 (``‖τ - τ_nom‖``), ``filter_active`` (labels of the rows at their bound),
 ``filter_message``, ``filter_residual_dropped``, the set's barrier quantities ``barrier_*``
-(``barrier_residual``: the observer's measured miss, m/s²), the tracker's assumed
+(``barrier_residual``: the observer's measured miss, m/s²; ``barrier_h_robot``: each pair's
+robot's-own-approach ``h_r``, ``barrier_robot_row``: the pairs whose robot row is in the QP), the tracker's assumed
 perception bounds ``tracker_*`` (:class:`HumanTracker`). Every field is a
 function of the seed and the actions (Gymnasium's ``check_env`` checks this) and a new
 object each step. Wall-clock timings are opt-in, ``record_timing=True`` (``hrc-gym bench``
@@ -101,7 +102,7 @@ from hrc_gym.wrappers.tracker import HumanTracker
 
 OBJECTIVES = ("auto", "paper", "task", "joint")
 ACTIVE_TOL = 1e-6
-BARRIER_FIELDS = ("h", "d", "v", "v_bar", "v_limit", "ee_speed", "residual")
+BARRIER_FIELDS = ("h", "d", "v", "v_bar", "v_limit", "ee_speed", "residual", "h_robot", "robot_row")
 BRAKE_GAIN = 10.0
 RECOVER_TOL = 0.005  # m/s: a safety row's own h below -RECOVER_TOL at this state -> "recovering" (module docstring)
 TASK_RHO = 1e-6  # regulariser of the "task" objective
