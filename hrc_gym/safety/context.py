@@ -77,3 +77,8 @@ class SafetyContext:
         if F_h.tobytes() != _ZERO3 or T_h.tobytes() != _ZERO3:  # no wrench (bitwise +0.0): skip
             qdd0 = qdd0 + robot.Minv @ (robot.J_v.T @ F_h + robot.J_w.T @ T_h)
         return trusted(cls, robot=robot, Minv=robot.Minv, qdd0=qdd0, F_h=F_h, T_h=T_h, hands=hands)
+
+    def with_hands(self, hands: HumanSpheres) -> "SafetyContext":
+        """This context with other human spheres (the same robot state and wrench)."""
+        return trusted(SafetyContext, robot=self.robot, Minv=self.Minv, qdd0=self.qdd0, F_h=self.F_h, T_h=self.T_h,
+                       hands=hands)

@@ -47,7 +47,7 @@ import numpy as np
 
 from hrc_gym._trusted import trusted
 from hrc_gym.safety.barrier import Rows, ZeroingBarrier
-from hrc_gym.safety.context import SafetyContext
+from hrc_gym.safety.context import HumanSpheres, SafetyContext
 from hrc_gym.safety.contact_boundary import RowBoundary, row_boundary, row_v_c
 from hrc_gym.safety.iso15066 import Boundary
 from hrc_gym.safety.kernels import RHO_EPS, _one_pair, capsule_sphere_kinematics
@@ -219,10 +219,8 @@ class TVZCBFSet(ZeroingBarrier):
         rs, hands = ctx.robot, ctx.hands
         S, N, nq = hands.n, info["d"].shape[0], rs.cap_jac.shape[3]
         zero, e = np.zeros_like(hands.v), np.empty
-        w_dot = np.zeros(N)
-        if self.row_boundary.per_row:  # ẇ with the hand still
-            _w_dot_exact(rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_djac, ctx.Minv, self.robot.coriolis_matrix(rs),
-                         hands.p, zero, self.capsule_radii, hands.r, w_dot)
+        still = ctx.with_hands(HumanSpheres.trusted(hands.p, zero, zero, hands.r))
+        w_dot = self.w_dot(still) if self.row_boundary.per_row else np.zeros(N)  # ẇ with the hand still
         h_r, drift_r, A_r = e(N), e(N), e((N, nq))
         inv_m_h, F_lim, k, m_floor, a_b, eps, delta, _, v_ret = self._params
         _terms(rs.cap_pos, rs.cap_vel, rs.cap_jac, rs.cap_dJdq, ctx.qdd0, ctx.Minv, hands.p, zero, zero,

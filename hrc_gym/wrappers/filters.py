@@ -6,7 +6,6 @@ from typing import Unpack
 import gymnasium as gym
 import numpy as np
 
-from hrc_gym._trusted import trusted
 from hrc_gym.errors import UnknownNameError
 from hrc_gym.safety.barrier import Rows
 from hrc_gym.safety.body_regions import BodyRegion, check_contact_type, get_region
@@ -139,8 +138,7 @@ class TVZCBFFilter(SafetyFilter):
             return np.empty(0)  # no hand prediction yet: no pair to measure, the observer skips the step
         dt = self.observer.sample_time
         pred = HumanSpheres.trusted(last.p + dt * last.v + 0.5 * dt * dt * last.a, last.v + dt * last.a, last.a, last.r)
-        return self.set.h_at(trusted(SafetyContext, robot=ctx.robot, Minv=ctx.Minv, qdd0=ctx.qdd0, F_h=ctx.F_h,
-                                     T_h=ctx.T_h, hands=pred))
+        return self.set.h_at(ctx.with_hands(pred))
 
     def filter_torque(self, tau_nom, info: dict):
         # The hand holding the EE (a grasp, not a collision) is a measurement of the cell.
